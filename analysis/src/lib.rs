@@ -1,0 +1,1 @@
+//! quadron-analysis (work in progress).

@@ -1,0 +1,1 @@
+//! quadron-sim: soft-contact polygon DEM (work in progress).
