@@ -6,6 +6,7 @@
 
 mod frame;
 mod ids;
+pub mod synthetic;
 
 pub use frame::{time_to_ns, Frame};
 pub use ids::{is_wall, Wall, WALL_BOTTOM, WALL_LEFT, WALL_RIGHT, WALL_TOP};

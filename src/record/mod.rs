@@ -1,0 +1,9 @@
+//! Writing a run to MCAP: [`RecordWriter`], its [`WriteOptions`] and the [`Topic`]s.
+
+mod channels;
+mod options;
+mod writer;
+
+pub use channels::{Topic, TopicSet};
+pub use options::{Compression, WriteOptions};
+pub use writer::{code_version, RecordWriter};

@@ -1,0 +1,190 @@
+//! [`RecordWriter`]: writes a run to MCAP, one channel per [`Topic`], protobuf-encoded.
+//!
+//! Chunking: the messages of one analysis frame (`/particles`, `/contacts`, `/walls`, plus the
+//! stats-rate `/walls` and `/stats` logged since the previous frame) close one chunk, which is
+//! then flushed to disk; a killed process therefore leaves every finished frame readable. Each
+//! `/scene` message gets a chunk of its own, so a reader asking only for the analysis channels
+//! skips the scene without decompressing it (the chunk's message indexes say what it holds).
+
+use std::collections::BTreeMap;
+use std::fs::{File, OpenOptions};
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+
+use super::channels::Topic;
+use super::options::{Compression, WriteOptions};
+use crate::error::{Error, Result};
+use crate::model::{time_to_ns, Frame};
+use crate::schema::{Run, Stats, Walls, FILE_DESCRIPTOR_SET};
+use crate::scene::SceneUpdate;
+
+/// The version of the code that wrote a file: crate version plus the git hash when the build
+/// ran inside a checkout, e.g. `0.1.0+3f2a9c1d0e`.
+pub fn code_version() -> String {
+    let hash = env!("QUADRON_GIT_HASH");
+    if hash.is_empty() {
+        env!("CARGO_PKG_VERSION").to_string()
+    } else {
+        format!("{}+{}", env!("CARGO_PKG_VERSION"), hash)
+    }
+}
+
+/// Streams a run into an MCAP file. Call [`finish`](Self::finish) on every exit path; dropping
+/// the writer also finishes the file but swallows errors.
+pub struct RecordWriter {
+    path: PathBuf,
+    mcap: mcap::Writer<BufWriter<File>>,
+    channel_ids: [u16; 6],
+    sequence: [u32; 6],
+    buf: Vec<u8>,
+    /// Whether messages have been written since the last chunk boundary.
+    chunk_open: bool,
+}
+
+impl RecordWriter {
+    /// Create `path` (refused if it exists, unless `opts.overwrite`) and register every channel
+    /// with the schemas compiled from `schemas/`.
+    pub fn create(path: impl AsRef<Path>, opts: WriteOptions) -> Result<RecordWriter> {
+        let path = path.as_ref().to_path_buf();
+        let io = |source| Error::Io {
+            path: path.clone(),
+            source,
+        };
+        let mut oo = OpenOptions::new();
+        oo.write(true);
+        if opts.overwrite {
+            oo.create(true).truncate(true);
+        } else {
+            oo.create_new(true);
+        }
+        let file = oo.open(&path).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::AlreadyExists {
+                Error::AlreadyExists { path: path.clone() }
+            } else {
+                io(e)
+            }
+        })?;
+        let mut mopts = mcap::WriteOptions::new()
+            .profile("")
+            .library(format!("quadron {}", code_version()))
+            .compression(opts.compression.to_mcap())
+            // Chunks are closed explicitly at frame boundaries; this is only a safety cap.
+            .chunk_size(Some(64 << 20));
+        if opts.compression == Compression::Zstd {
+            mopts = mopts.compression_level(opts.zstd_level);
+        }
+        let mut mcap = mopts.create(BufWriter::with_capacity(1 << 20, file))?;
+
+        let mut channel_ids = [0u16; 6];
+        let scene_schema = scene_schema();
+        for t in Topic::ALL {
+            let (name, data): (&str, &[u8]) = match t {
+                Topic::Scene => (&scene_schema.name, &scene_schema.data),
+                _ => (t.schema_name(), FILE_DESCRIPTOR_SET),
+            };
+            let schema_id = mcap.add_schema(name, "protobuf", data)?;
+            channel_ids[t as usize] =
+                mcap.add_channel(schema_id, t.name(), "protobuf", &BTreeMap::new())?;
+        }
+        Ok(RecordWriter {
+            path,
+            mcap,
+            channel_ids,
+            sequence: [0; 6],
+            buf: Vec::with_capacity(1 << 20),
+            chunk_open: false,
+        })
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn write_encoded(&mut self, topic: Topic, time_s: f64, msg: &impl prost::Message) -> Result<()> {
+        self.buf.clear();
+        msg.encode(&mut self.buf)
+            .expect("a Vec<u8> grows to fit any message");
+        let t = time_to_ns(time_s);
+        let k = topic as usize;
+        let header = mcap::records::MessageHeader {
+            channel_id: self.channel_ids[k],
+            sequence: self.sequence[k],
+            log_time: t,
+            publish_time: t,
+        };
+        self.sequence[k] = self.sequence[k].wrapping_add(1);
+        self.mcap.write_to_known_channel(&header, &self.buf)?;
+        self.chunk_open = true;
+        Ok(())
+    }
+
+    /// Close the current chunk and flush it to disk.
+    fn close_chunk(&mut self) -> Result<()> {
+        if self.chunk_open {
+            self.mcap.flush()?;
+            self.chunk_open = false;
+        }
+        Ok(())
+    }
+
+    /// Write the `/run` message (once, at t = 0) and flush it.
+    pub fn write_run(&mut self, run: &Run) -> Result<()> {
+        self.write_encoded(Topic::Run, 0.0, run)?;
+        self.close_chunk()
+    }
+
+    /// Write one analysis frame (`/particles`, `/contacts`, `/walls` at the frame's time) and
+    /// flush the chunk that holds it.
+    pub fn write_frame(&mut self, frame: &Frame) -> Result<()> {
+        let t = frame.particles.time;
+        self.write_encoded(Topic::Particles, t, &frame.particles)?;
+        self.write_encoded(Topic::Contacts, t, &frame.contacts)?;
+        self.write_encoded(Topic::Walls, t, &frame.walls)?;
+        self.close_chunk()
+    }
+
+    /// Write a stats-rate `/walls` message (its `frame` is −1).
+    pub fn write_walls(&mut self, walls: &Walls) -> Result<()> {
+        self.write_encoded(Topic::Walls, walls.time, walls)
+    }
+
+    /// Write a `/stats` message.
+    pub fn write_stats(&mut self, stats: &Stats) -> Result<()> {
+        self.write_encoded(Topic::Stats, stats.time, stats)
+    }
+
+    /// Write a `/scene` message at `time_s` [s], in a chunk of its own.
+    pub fn write_scene(&mut self, time_s: f64, scene: &SceneUpdate) -> Result<()> {
+        self.close_chunk()?;
+        self.write_encoded(Topic::Scene, time_s, scene)?;
+        self.close_chunk()
+    }
+
+    /// Write the summary section and footer and flush the file.
+    pub fn finish(mut self) -> Result<()> {
+        self.mcap.finish()?;
+        use std::io::Write as _;
+        let path = self.path.clone();
+        let mut inner = self.mcap.into_inner();
+        inner.flush().map_err(|source| Error::Io { path, source })?;
+        Ok(())
+    }
+}
+
+/// The MCAP schema of `/scene`: Foxglove's own `foxglove.SceneUpdate` descriptor.
+#[allow(dead_code)]
+pub(crate) fn scene_schema() -> SceneSchema {
+    use foxglove::Encode as _;
+    let s = SceneUpdate::get_schema().expect("foxglove messages carry their schema");
+    SceneSchema {
+        name: s.name,
+        data: s.data.into_owned(),
+    }
+}
+
+pub(crate) struct SceneSchema {
+    pub name: String,
+    pub data: Vec<u8>,
+}
