@@ -1,0 +1,217 @@
+//! The three presets: `paper` (Table I), `quick` (≈600 grains, minutes) and `tiny` (≤ 100
+//! grains, seconds, for tests).
+//!
+//! # `paper` — Table I
+//! 2500 grains (80 % r = 2.5 mm, 20 % r = 5 mm) in a 0.40 m × 0.78 m initial domain, whose
+//! jittered lattice holds up to 2812 grains, so any count of the paper's 2200–2750 fits;
+//! Y = 1e9 N/m, ρ = 2830 kg/m², P0 = 20 kPa taken as 2e4 N/m in 2D, v_y = 10 mm/s,
+//! Δt = 2e-6 s, ε_max = 0.16, Δε = 1e-3 (160 shear frames).
+//!
+//! Note: Table I lists the ratio Y/P0 = 5·10⁵, but 1e9 N/m / 2e4 N/m = 5·10⁴. We take Y and
+//! P0 as printed and record both; the ratio in the table does not follow from them.
+//!
+//! With a settled packing height h0 ≈ 0.19 m the shear rate is ε̇ = v_y/h0 ≈ 0.05 s⁻¹ and the
+//! inertial number I = ε̇·d̄·√(ρ/P0) ≈ 0.05 × 6 mm × 0.376 s/m ≈ 1.2e-4 (quasi-static).
+//!
+//! # `quick` — the whole protocol in minutes
+//! 600 grains in a 0.16 m wide domain. To cut the step count it raises v_y to 50 mm/s and
+//! lowers Y to 1e8 N/m with Δt = 4e-6 s, consistently: the stability bound
+//! ≈ 0.1π√(m_min/Y) grows as Y^-1/2 (for hexagons 6.7e-6 s at Y = 1e8; 4e-6 s is also below
+//! the triangle bound), and Y/P0 = 5e3 still keeps overlaps at a few 1e-4 of a grain area.
+//! With h0 ≈ 0.11 m, ε̇ ≈ 0.45 s⁻¹ and I ≈ 0.45 × 6 mm × 0.376 s/m ≈ 1e-3: still
+//! quasi-static (I ≲ 1e-3), at the upper edge.
+//!
+//! # `tiny` — tests
+//! 80 grains in a 0.06 m wide domain, Y = 1e7 N/m, Δt = 1e-5 s, v_y = 20 mm/s
+//! (h0 ≈ 0.04 m, I ≈ 1e-3), relaxation tolerance 1e-2. Finishes in seconds; it is a
+//! smoke-and-determinism workload, not a physics result.
+
+use super::{
+    DepositConfig, DomainConfig, GrainsConfig, IsotropicConfig, MaterialConfig, RecordingConfig,
+    ShearConfig, SimConfig, TimeConfig,
+};
+
+/// Normal damping constant γ used by all presets [-].
+pub const DEFAULT_DAMPING: f64 = 0.3;
+/// Tangential stiffness k_T as a fraction of Y used by all presets [-].
+pub const DEFAULT_KT_OVER_Y: f64 = 0.1;
+
+/// A named starting point for a config.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// ≤ 100 grains, seconds: for tests.
+    Tiny,
+    /// ≈ 600 grains through the whole protocol in a few minutes.
+    Quick,
+    /// Table I of the paper: ≈ 2500 grains.
+    Paper,
+}
+
+impl Preset {
+    /// All presets.
+    pub const ALL: [Preset; 3] = [Preset::Tiny, Preset::Quick, Preset::Paper];
+
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Tiny => "tiny",
+            Preset::Quick => "quick",
+            Preset::Paper => "paper",
+        }
+    }
+
+    /// The preset's complete config (seed 1, hexagons, μ = 0.5).
+    pub fn config(self) -> SimConfig {
+        match self {
+            Preset::Paper => paper(),
+            Preset::Quick => quick(),
+            Preset::Tiny => tiny(),
+        }
+    }
+}
+
+fn material(youngs_modulus: f64) -> MaterialConfig {
+    MaterialConfig {
+        youngs_modulus,
+        density: 2830.0,
+        damping: DEFAULT_DAMPING,
+        tangential_stiffness: DEFAULT_KT_OVER_Y * youngs_modulus,
+        friction: 0.5,
+    }
+}
+
+fn grains(count: u32) -> GrainsConfig {
+    GrainsConfig { sides: 6, count, radius_small: 2.5e-3, radius_large: 5e-3, fraction_small: 0.8 }
+}
+
+fn paper() -> SimConfig {
+    SimConfig {
+        seed: 1,
+        grains: grains(2500),
+        material: material(1e9),
+        domain: DomainConfig { half_width: 0.20, height: 0.78 },
+        time: TimeConfig { dt: 2e-6 },
+        deposit: DepositConfig {
+            gravity: 9.81,
+            kinetic_energy_per_grain: 1e-9,
+            max_steps: 3_000_000,
+        },
+        isotropic: IsotropicConfig {
+            pressure: 2e4,
+            pressure_tolerance: 0.01,
+            fluctuation_tolerance: 1e-3,
+            fluctuation_window: 20_000,
+            compress_max_steps: 3_000_000,
+            relax_max_steps: 2_000_000,
+        },
+        shear: ShearConfig { top_velocity: 0.01, strain_max: 0.16, max_steps: 6_000_000 },
+        recording: RecordingConfig {
+            frame_strain_step: 1e-3,
+            stats_interval: 1e-3,
+            scene_interval: 2e-2,
+        },
+    }
+}
+
+fn quick() -> SimConfig {
+    SimConfig {
+        seed: 1,
+        grains: grains(600),
+        material: material(1e8),
+        domain: DomainConfig { half_width: 0.08, height: 0.44 },
+        time: TimeConfig { dt: 4e-6 },
+        deposit: DepositConfig {
+            gravity: 9.81,
+            kinetic_energy_per_grain: 1e-9,
+            max_steps: 1_000_000,
+        },
+        isotropic: IsotropicConfig {
+            pressure: 2e4,
+            pressure_tolerance: 0.01,
+            fluctuation_tolerance: 1e-3,
+            fluctuation_window: 5_000,
+            compress_max_steps: 1_000_000,
+            relax_max_steps: 1_000_000,
+        },
+        shear: ShearConfig { top_velocity: 0.05, strain_max: 0.16, max_steps: 1_000_000 },
+        recording: RecordingConfig {
+            frame_strain_step: 1e-3,
+            stats_interval: 1e-3,
+            scene_interval: 1e-2,
+        },
+    }
+}
+
+fn tiny() -> SimConfig {
+    SimConfig {
+        seed: 1,
+        grains: grains(80),
+        material: material(1e7),
+        domain: DomainConfig { half_width: 0.03, height: 0.18 },
+        time: TimeConfig { dt: 1e-5 },
+        deposit: DepositConfig {
+            gravity: 9.81,
+            kinetic_energy_per_grain: 1e-9,
+            max_steps: 300_000,
+        },
+        isotropic: IsotropicConfig {
+            pressure: 2e4,
+            pressure_tolerance: 0.02,
+            fluctuation_tolerance: 1e-2,
+            fluctuation_window: 1_000,
+            compress_max_steps: 300_000,
+            relax_max_steps: 300_000,
+        },
+        shear: ShearConfig { top_velocity: 0.02, strain_max: 0.16, max_steps: 300_000 },
+        recording: RecordingConfig {
+            frame_strain_step: 1e-3,
+            stats_interval: 1e-3,
+            scene_interval: 1e-2,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::validate;
+
+    #[test]
+    fn every_preset_is_valid() {
+        for p in Preset::ALL {
+            let cfg = p.config();
+            validate(&cfg).unwrap_or_else(|e| panic!("preset {} invalid: {e}", p.name()));
+        }
+    }
+
+    #[test]
+    fn paper_preset_is_table_one() {
+        let c = Preset::Paper.config();
+        assert_eq!(c.material.youngs_modulus, 1e9);
+        assert_eq!(c.material.density, 2830.0);
+        assert_eq!(c.isotropic.pressure, 2e4);
+        assert_eq!(c.shear.top_velocity, 0.01);
+        assert_eq!(c.time.dt, 2e-6);
+        assert_eq!((c.grains.radius_small, c.grains.radius_large), (2.5e-3, 5e-3));
+        assert_eq!(c.grains.fraction_small, 0.8);
+        assert!((2200..=2750).contains(&c.grains.count));
+        // The box holds the paper's largest count too.
+        assert!(crate::protocol::generate::Lattice::of(&c).capacity() >= 2750);
+    }
+
+    #[test]
+    fn sizes_of_presets() {
+        assert!(Preset::Tiny.config().grains.count <= 100);
+        let q = Preset::Quick.config().grains.count;
+        assert!((500..=700).contains(&q));
+    }
+
+    #[test]
+    fn quick_is_quasi_static() {
+        let q = Preset::Quick.config();
+        // h0 ≈ 0.11 m after deposition and compression.
+        assert!(q.inertial_number(0.11) <= 1.1e-3, "I = {}", q.inertial_number(0.11));
+        let p = Preset::Paper.config();
+        assert!(p.inertial_number(0.19) < 2e-4);
+    }
+}

@@ -1,0 +1,58 @@
+//! The paper's biaxial protocol (Section II.A) around the engine: grain generation, the phase
+//! state machine, the recording cadence and the assembly of the recorded messages.
+//!
+//! One run = one [`SimConfig`] + its seed:
+//! 1. **deposit** — grains placed without overlap in the initial domain ([`generate`]), μ = 0,
+//!    gravity on, walls fixed, until E_k/N_g < `deposit.kinetic_energy_per_grain` (not before
+//!    the free-fall time √(2·height/g));
+//! 2. **compress** — gravity off; left, right and top walls `Servo{P0}` until every wall
+//!    pressure is within `isotropic.pressure_tolerance`·P0 of P0;
+//! 3. **relax** — same walls, until over a window of `isotropic.fluctuation_window` steps every
+//!    wall pressure fluctuates by at most `isotropic.fluctuation_tolerance`·P0;
+//! 4. **shear** — μ on, top wall `Velocity(−v_y)`, side walls `Servo{P0}` until
+//!    ε = (h0 − h)/h0 ≥ ε_max;
+//! 5. **done** — a last `/walls` + `/stats` sample with phase DONE.
+//!
+//! Recording: analysis frames (`/particles`, `/contacts`, `/walls` with one frame index) at
+//! t = 0, at the end of deposit, compress and relax (the latter is the shear's ε = 0 state)
+//! and at every Δε = `recording.frame_strain_step` of shear (160 frames to 16 %);
+//! `/walls` (frame = −1) and `/stats` every `recording.stats_interval` of simulation time;
+//! `/scene` every `recording.scene_interval`. Log times are simulation times.
+
+pub mod generate;
+pub mod messages;
+pub mod phases;
+pub mod progress;
+pub mod runner;
+pub mod sink;
+
+pub use progress::{Observer, ProgressBar, Silent, Snapshot};
+pub use runner::{run_protocol, ProtocolError, Summary};
+pub use sink::{McapSink, MemorySink, RecordSink};
+
+use crate::config::SimConfig;
+use crate::world::{BoxWalls, MaterialParams, WorldConfig};
+
+/// The engine configuration of the start of a run: deposition settings (μ = 0, gravity on)
+/// in the initial domain.
+pub fn world_config(cfg: &SimConfig, threads: usize) -> WorldConfig {
+    let m = &cfg.material;
+    WorldConfig {
+        params: MaterialParams {
+            youngs_modulus: m.youngs_modulus,
+            density: m.density,
+            damping: m.damping,
+            tangential_stiffness: m.tangential_stiffness,
+            friction: 0.0,
+        },
+        dt: cfg.time.dt,
+        gravity: cfg.deposit.gravity,
+        walls: BoxWalls {
+            left: -cfg.domain.half_width,
+            right: cfg.domain.half_width,
+            bottom: 0.0,
+            top: cfg.domain.height,
+        },
+        threads: threads.max(1),
+    }
+}
