@@ -47,8 +47,8 @@ fn analysis_reads_do_not_decompress_scene_chunks() {
     let n = msgs.by_ref().count();
     assert_eq!(n, 6);
     let (read, skipped) = msgs.chunk_counts();
-    assert_eq!(skipped as usize, s.scenes, "scene chunks must be skipped unread");
-    assert_eq!(read, 6 + 1, "one chunk per frame plus the /run chunk");
+    assert_eq!(skipped as usize, s.scenes + 6, "scene and particle chunks must be skipped unread");
+    assert_eq!(read, 6 + 1, "one contacts chunk per frame plus the /run chunk");
 }
 
 #[test]

@@ -1,8 +1,9 @@
 //! [`RecordWriter`]: writes a run to MCAP, one channel per [`Topic`], protobuf-encoded.
 //!
-//! Chunking: the messages of one analysis frame (`/particles`, `/contacts`, `/walls`, plus the
-//! stats-rate `/walls` and `/stats` logged since the previous frame) close one chunk, which is
-//! then flushed to disk; a killed process therefore leaves every finished frame readable. Each
+//! Chunking: one analysis frame is two chunks — `/particles` (with the stats-rate `/walls` and
+//! `/stats` logged since the previous frame), then `/contacts` + the frame's `/walls` — each
+//! flushed to disk when closed; a killed process therefore leaves every finished frame
+//! readable. Each
 //! `/scene` message gets a chunk of its own, so a reader asking only for the analysis channels
 //! skips the scene without decompressing it (the chunk's message indexes say what it holds).
 
@@ -72,7 +73,9 @@ impl RecordWriter {
             // Chunks are closed explicitly at frame boundaries; this is only a safety cap.
             .chunk_size(Some(64 << 20));
         if opts.compression == Compression::Zstd {
-            mopts = mopts.compression_level(opts.zstd_level);
+            // Single-threaded compression (0 workers): the simulator's threads are busy with
+            // physics, and output bytes do not depend on the machine's core count.
+            mopts = mopts.compression_level(opts.zstd_level).compression_threads(0);
         }
         let mut mcap = mopts.create(BufWriter::with_capacity(1 << 20, file))?;
 
@@ -140,6 +143,9 @@ impl RecordWriter {
     pub fn write_frame(&mut self, frame: &Frame) -> Result<()> {
         let t = frame.particles.time;
         self.write_encoded(Topic::Particles, t, &frame.particles)?;
+        // Contacts in a chunk of their own: a reader of /contacts alone (network statistics,
+        // force chains) then skips the particle columns without decompressing them.
+        self.close_chunk()?;
         self.write_encoded(Topic::Contacts, t, &frame.contacts)?;
         self.write_encoded(Topic::Walls, t, &frame.walls)?;
         self.close_chunk()

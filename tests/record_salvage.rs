@@ -1,0 +1,111 @@
+//! Salvage: a file cut at many offsets, and one with a flipped byte inside a chunk, yields every
+//! complete chunk before the damage plus a diagnostic — and never panics.
+
+mod common;
+
+use common::{tmp, write_sample};
+use quadron::load::{DamageKind, RecordReader};
+use quadron::record::Compression;
+
+/// Offsets of the chunks that complete a frame (its `/contacts` and `/walls`), from the intact file's own summary (read with
+/// the mcap crate, independently of our reader).
+fn frame_chunk_ends(bytes: &[u8]) -> Vec<(u64, u64)> {
+    let summary = mcap::read::Summary::read(bytes).unwrap().unwrap();
+    let contacts = summary.channels.values().find(|c| c.topic == "/contacts").unwrap().id;
+    summary
+        .chunk_indexes
+        .iter()
+        .filter(|ci| ci.message_index_offsets.contains_key(&contacts))
+        .map(|ci| (ci.chunk_start_offset, ci.chunk_start_offset + ci.chunk_length))
+        .collect()
+}
+
+#[test]
+fn truncated_files_yield_every_complete_frame_before_the_cut() {
+    for compression in [Compression::Zstd, Compression::Lz4] {
+        let (dir, path) = tmp("full.mcap");
+        let s = write_sample(&path, compression, 8, 200);
+        let bytes = std::fs::read(&path).unwrap();
+        let chunks = frame_chunk_ends(&bytes);
+        assert_eq!(chunks.len(), 8);
+        let cut_path = dir.path().join("cut.mcap");
+        let footer = mcap::read::footer(&bytes).unwrap();
+        let data_end = footer.summary_start as usize - 13; // DataEnd record: 9 + 4 bytes
+        let step = (bytes.len() / 97).max(1);
+        let mut offsets: Vec<usize> = (0..bytes.len()).step_by(step).collect();
+        offsets.extend((0..600).filter(|o| o % 7 == 0)); // header, /run chunk
+        offsets.extend(chunks.iter().flat_map(|&(a, b)| [a as usize, b as usize - 1, b as usize]));
+        for cut in offsets {
+            std::fs::write(&cut_path, &bytes[..cut]).unwrap();
+            let reader = match RecordReader::open(&cut_path) {
+                Ok(r) => r,
+                Err(e) => {
+                    // Only a cut before the end of the /run chunk may fail to open.
+                    assert!(cut <= chunks[0].0 as usize, "cut at {cut}: {e}");
+                    let msg = e.to_string();
+                    assert!(msg.contains("MCAP") || msg.contains("/run"), "{msg}");
+                    continue;
+                }
+            };
+            let mut frames = reader.frames().unwrap();
+            let got: Vec<_> = frames.by_ref().filter_map(|f| f.ok()).collect();
+            let complete = chunks.iter().filter(|&&(_, end)| end as usize <= cut).count();
+            assert_eq!(got.len(), complete, "cut at {cut} of {}", bytes.len());
+            assert_eq!(&got[..], &s.frames[..complete]);
+            let damage = frames.damage();
+            // Past the data-end record only the summary (an index) is lost: no data damage.
+            if cut < data_end {
+                assert!(!damage.is_empty(), "cut at {cut}: no diagnostic");
+                assert_eq!(damage.last().unwrap().kind, DamageKind::Truncated);
+                let text = damage.last().unwrap().to_string();
+                assert!(text.contains("truncated") && text.contains("t = "), "{text}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_flipped_byte_in_a_chunk_loses_that_chunk_only() {
+    let (dir, path) = tmp("flip.mcap");
+    let s = write_sample(&path, Compression::Zstd, 6, 200);
+    let mut bytes = std::fs::read(&path).unwrap();
+    let chunks = frame_chunk_ends(&bytes);
+    let (a, b) = chunks[2];
+    let mid = ((a + b) / 2) as usize;
+    bytes[mid] ^= 0x5a;
+    let bad = dir.path().join("bad.mcap");
+    std::fs::write(&bad, &bytes).unwrap();
+
+    let reader = RecordReader::open(&bad).unwrap();
+    let mut frames = reader.frames().unwrap();
+    let got: Vec<_> = frames.by_ref().map(|f| f.unwrap()).collect();
+    let want: Vec<_> = s.frames.iter().enumerate().filter(|(k, _)| *k != 2).map(|(_, f)| f.clone()).collect();
+    assert_eq!(got, want);
+    let damage = frames.damage();
+    assert_eq!(damage.len(), 1, "{damage:?}");
+    assert_eq!(damage[0].kind, DamageKind::CorruptChunk);
+    assert!(damage[0].resumed);
+    assert_eq!(damage[0].offset, a);
+    let lost = damage[0].lost_time_ns.expect("the chunk header survived");
+    assert_eq!(lost.1, (s.frames[2].time() * 1e9).round() as u64);
+}
+
+#[test]
+fn garbage_never_panics() {
+    let (dir, path) = tmp("g.mcap");
+    write_sample(&path, Compression::Zstd, 2, 50);
+    let bytes = std::fs::read(&path).unwrap();
+    let p = dir.path().join("garbage.mcap");
+    // Flip bytes all over the file, one at a time.
+    for k in (8..bytes.len()).step_by(bytes.len() / 200 + 1) {
+        let mut b = bytes.clone();
+        b[k] = b[k].wrapping_add(0x81);
+        std::fs::write(&p, &b).unwrap();
+        if let Ok(r) = RecordReader::open(&p) {
+            for f in r.frames().unwrap() {
+                let _ = f;
+            }
+            let _ = quadron::load::FileInfo::read(&r);
+        }
+    }
+}
