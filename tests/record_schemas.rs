@@ -94,3 +94,39 @@ fn a_file_without_contacts_says_so() {
     let err = first.err().expect("an error").to_string();
     assert!(err.contains("/contacts"), "{err}");
 }
+
+#[test]
+fn foxglove_layout_plots_only_fields_that_exist() {
+    let layout: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/schemas/foxglove_layout.json")).unwrap(),
+    )
+    .unwrap();
+    let fds = prost_types::FileDescriptorSet::decode(quadron::schema::FILE_DESCRIPTOR_SET).unwrap();
+    let fields = |msg: &str| -> Vec<String> {
+        fds.file
+            .iter()
+            .flat_map(|f| f.message_type.iter())
+            .find(|m| m.name() == msg)
+            .map(|m| m.field.iter().map(|f| f.name().to_string()).collect())
+            .unwrap_or_default()
+    };
+    let mut n = 0;
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        if !id.starts_with("Plot!") {
+            continue;
+        }
+        for p in panel["paths"].as_array().unwrap() {
+            let path = p["value"].as_str().unwrap();
+            let (topic, field) = path.split_once('.').unwrap();
+            let msg = match topic {
+                "/walls" => "Walls",
+                "/stats" => "Stats",
+                other => panic!("unexpected topic {other}"),
+            };
+            assert!(fields(msg).contains(&field.to_string()), "{path} is not a field of {msg}");
+            n += 1;
+        }
+    }
+    assert!(n >= 6);
+    assert!(layout["configById"]["3D!quadron"]["topics"]["/scene"]["visible"].as_bool().unwrap());
+}
