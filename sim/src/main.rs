@@ -1,1 +1,21 @@
-fn main() {}
+//! `sim`: the soft-contact polygon DEM of the paper's appendix driving its biaxial protocol.
+//! See `sim --help`, `sim record --help` and `sim bench --help`.
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    let cli = quadron_sim::cli::Cli::parse();
+    match quadron_sim::commands::run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // The anyhow chain, outermost first, without a backtrace.
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}

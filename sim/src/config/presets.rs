@@ -31,10 +31,12 @@ use super::{
     ShearConfig, SimConfig, TimeConfig,
 };
 
-/// Normal damping constant γ used by all presets [-].
-pub const DEFAULT_DAMPING: f64 = 0.3;
-/// Tangential stiffness k_T as a fraction of Y used by all presets [-].
-pub const DEFAULT_KT_OVER_Y: f64 = 0.1;
+/// Normal damping constant γ used by all presets [-]: the engine's default (see
+/// [`crate::contact::params::DEFAULT_DAMPING`] for its derivation; not given in the paper).
+pub const DEFAULT_DAMPING: f64 = crate::contact::params::DEFAULT_DAMPING;
+/// Tangential stiffness k_T as a fraction of Y used by all presets [-]: the engine's default
+/// ([`crate::contact::params::DEFAULT_TANGENTIAL_STIFFNESS_RATIO`] = 1/6; not in the paper).
+pub const DEFAULT_KT_OVER_Y: f64 = crate::contact::params::DEFAULT_TANGENTIAL_STIFFNESS_RATIO;
 
 /// A named starting point for a config.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]

@@ -41,7 +41,7 @@ impl Observer for Silent {
     fn phase_done(&mut self, _s: &Snapshot, _steps: u64) {}
 }
 
-pub(crate) fn phase_name(p: Phase) -> &'static str {
+pub fn phase_name(p: Phase) -> &'static str {
     match p {
         Phase::Deposit => "deposit",
         Phase::Compress => "compress",

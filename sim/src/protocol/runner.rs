@@ -23,6 +23,16 @@ const PROGRESS_EVERY: u64 = 200;
 /// Steps between kinetic-energy checks of the deposition criterion.
 const DEPOSIT_CHECK_EVERY: u64 = 10;
 
+/// Gap left between the pile's highest circumcircle and the lid when it is lowered after
+/// deposition, in units of r_s (the servo closes it at its maximum speed).
+const LID_GAP: f64 = 0.1;
+
+/// Highest point of any grain's circumcircle max(y + r) [m].
+fn pile_top(world: &World) -> f64 {
+    let g = world.grains();
+    g.pos.iter().zip(&g.radius).map(|(p, r)| p[1] + r).fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// Why a run stopped early.
 #[derive(Debug, thiserror::Error)]
 pub enum ProtocolError {
@@ -131,9 +141,14 @@ impl Protocol<'_> {
             n % DEPOSIT_CHECK_EVERY == 0 && deposit_done(&p.world, cfg, t_min)
         })?;
 
-        // 2. Compress: gravity off; left, right and top walls servo to P0.
+        // 2. Compress: gravity off; the lid is brought down onto the pile (just above its
+        // highest circumcircle), then left, right and top walls servo to P0.
         let p0 = cfg.isotropic.pressure;
         self.world.set_gravity(0.0);
+        let lid = pile_top(&self.world) + LID_GAP * cfg.grains.radius_small;
+        if lid < self.world.wall_position(Wall::Top) {
+            self.world.set_wall_position(Wall::Top, lid);
+        }
         for w in [Wall::Left, Wall::Right, Wall::Top] {
             self.world.set_wall_control(w, WallControl::Servo { pressure: p0 });
         }
@@ -159,7 +174,8 @@ impl Protocol<'_> {
         let mut next_k: u64 = 1;
         let shear_steps = self.steps(Phase::Shear, cfg.shear.max_steps, "shear.max_steps", |p, _| {
             let eps = p.strain.strain(&p.world);
-            let done = eps >= emax;
+            // Same tolerance as the frame thresholds, so the last frame (k·Δε = ε_max) ends it.
+            let done = eps >= emax - 1e-12;
             let mut wrote = false;
             if eps >= next_k as f64 * de - 1e-12 || done {
                 p.record_frame(Phase::Shear)?;

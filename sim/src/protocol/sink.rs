@@ -24,13 +24,14 @@ pub trait RecordSink {
 /// Writes an MCAP recording. [`McapSink::finish`] must be called on every exit path.
 pub struct McapSink {
     writer: RecordWriter,
+    style: quadron::scene::SceneStyle,
 }
 
 impl McapSink {
     /// Create `path` (zstd chunks); an existing file is refused unless `overwrite`.
     pub fn create(path: &Path, overwrite: bool) -> quadron::Result<McapSink> {
         let opts = WriteOptions { compression: Compression::Zstd, overwrite, ..Default::default() };
-        Ok(McapSink { writer: RecordWriter::create(path, opts)? })
+        Ok(McapSink { writer: RecordWriter::create(path, opts)?, style: Default::default() })
     }
 
     /// Write the summary and close the file.
@@ -53,7 +54,7 @@ impl RecordSink for McapSink {
         self.writer.write_stats(stats)
     }
     fn scene(&mut self, frame: &Frame) -> quadron::Result<()> {
-        let scene = quadron::scene::frame_scene(frame);
+        let scene = quadron::scene::frame_scene(frame, &self.style);
         self.writer.write_scene(frame.time(), &scene)
     }
 }

@@ -1,0 +1,116 @@
+//! Command-line interface of `sim` (clap derive).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::config::{Overrides, Preset};
+
+/// sim: soft-contact polygon DEM running the paper's biaxial protocol, recording to MCAP.
+#[derive(Debug, Parser)]
+#[command(name = "sim", version, about, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the protocol (deposit → compress → relax → shear to ε_max) and record it.
+    Record(RecordArgs),
+    /// Time the reference workload on a benchmark scene (particle-steps per second).
+    Bench(BenchArgs),
+}
+
+/// `sim record`: the config is the preset, then `--config` merged over it, then the flags.
+#[derive(Debug, Args)]
+pub struct RecordArgs {
+    /// Output MCAP file.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// TOML config merged over the preset (every key optional; unknown keys are errors).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Starting point of the config.
+    #[arg(long, value_enum, default_value_t = Preset::Paper)]
+    pub preset: Preset,
+    /// Polygon sides N (→ grains.sides).
+    #[arg(long, value_name = "N")]
+    pub sides: Option<u32>,
+    /// Inter-particle friction μ during shear (→ material.friction).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub mu: Option<f64>,
+    /// RNG seed (→ seed).
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Number of grains (→ grains.count).
+    #[arg(long, value_name = "P")]
+    pub particles: Option<u32>,
+    /// Worker threads of the engine (results are identical for any count).
+    #[arg(long, value_name = "T", default_value_t = 1)]
+    pub threads: usize,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    pub force: bool,
+    /// Validate and print the effective config (TOML) on stdout; run nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+impl RecordArgs {
+    /// The config overrides given on the command line.
+    pub fn overrides(&self) -> Overrides {
+        Overrides { sides: self.sides, friction: self.mu, seed: self.seed, particles: self.particles }
+    }
+}
+
+/// `sim bench`: the reference workload of `shared/bench/README.md`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Scene file (`x y R theta` per line).
+    #[arg(long, value_name = "FILE")]
+    pub scene: PathBuf,
+    /// Polygon sides N.
+    #[arg(long, value_name = "N")]
+    pub sides: u32,
+    /// Steps to time.
+    #[arg(long, default_value_t = 2000)]
+    pub steps: usize,
+    /// Worker threads.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn record_flags_parse_into_overrides() {
+        let cli = Cli::try_parse_from([
+            "sim", "record", "--out", "x.mcap", "--preset", "tiny", "--sides", "5", "--mu", "0.1",
+            "--seed", "3", "--particles", "50", "--threads", "2", "--force",
+        ])
+        .unwrap();
+        let Command::Record(a) = cli.command else { panic!() };
+        assert_eq!(a.preset, Preset::Tiny);
+        assert_eq!(a.overrides(), Overrides { sides: Some(5), friction: Some(0.1), seed: Some(3), particles: Some(50) });
+        assert!(a.force && a.threads == 2);
+    }
+
+    #[test]
+    fn bench_defaults() {
+        let cli = Cli::try_parse_from(["sim", "bench", "--scene", "s.txt", "--sides", "6"]).unwrap();
+        let Command::Bench(b) = cli.command else { panic!() };
+        assert_eq!((b.steps, b.threads, b.json), (2000, 1, false));
+    }
+}

@@ -1,0 +1,79 @@
+//! The real `sim` binary: config errors, the output-file policy and `--dry-run`.
+
+use std::process::{Command, Output};
+
+fn sim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sim")).args(args).output().expect("run sim")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn bad_config_file_fails_naming_the_field_and_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("bad.toml");
+    std::fs::write(&cfg, "[time]\ndt = 1.0\n").unwrap();
+    let out = dir.path().join("run.mcap");
+    let o = sim(&["record", "--out", out.to_str().unwrap(), "--preset", "tiny", "--config", cfg.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("`time.dt`") && e.contains("stability bound"), "{e}");
+    assert!(!out.exists(), "nothing may run (or be created) for an invalid config");
+}
+
+#[test]
+fn bad_flag_value_fails_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.mcap");
+    let o = sim(&["record", "--out", out.to_str().unwrap(), "--preset", "tiny", "--sides", "2", "--mu", "-1"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("`grains.sides`") && e.contains("3 ..="), "{e}");
+    assert!(e.contains("`material.friction`"), "{e}");
+}
+
+#[test]
+fn unknown_key_is_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("typo.toml");
+    std::fs::write(&cfg, "[shear]\ntop_speed = 0.01\n").unwrap();
+    let o = sim(&["record", "--out", "x.mcap", "--config", cfg.to_str().unwrap(), "--dry-run"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("unknown field `top_speed`"), "{e}");
+}
+
+#[test]
+fn existing_output_is_refused_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.mcap");
+    std::fs::write(&out, b"precious").unwrap();
+    let o = sim(&["record", "--out", out.to_str().unwrap(), "--preset", "tiny"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("already exists"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+}
+
+#[test]
+fn dry_run_prints_the_effective_config_with_overrides() {
+    let o = sim(&["record", "--out", "x.mcap", "--preset", "quick", "--sides", "13", "--mu", "0.1", "--seed", "42", "--particles", "550", "--dry-run"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let cfg = quadron_sim::config::SimConfig::from_toml(&text).unwrap();
+    assert_eq!((cfg.grains.sides, cfg.material.friction, cfg.seed, cfg.grains.count), (13, 0.1, 42, 550));
+    let quick = quadron_sim::config::Preset::Quick.config();
+    assert_eq!(cfg.material.youngs_modulus, quick.material.youngs_modulus);
+}
+
+#[test]
+fn config_file_then_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("run.toml");
+    std::fs::write(&cfg, "seed = 5\n[grains]\nsides = 5\ncount = 70\n").unwrap();
+    let o = sim(&["record", "--out", "x.mcap", "--preset", "tiny", "--config", cfg.to_str().unwrap(), "--seed", "6", "--dry-run"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c = quadron_sim::config::SimConfig::from_toml(&String::from_utf8(o.stdout).unwrap()).unwrap();
+    assert_eq!((c.seed, c.grains.sides, c.grains.count), (6, 5, 70));
+}
