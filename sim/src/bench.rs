@@ -1,0 +1,101 @@
+//! The reference workload of `../shared/bench/README.md`: a settled pile in a box (floor y = 0,
+//! side walls x = ±0.20 m, lid at 1.2 m), gravity 9.81 m/s², ρ = 2830 kg/m², μ = 0.5,
+//! Y = 1e9 N/m, Δt = 2e-6 s, timed after load, reported as particle-steps per second.
+
+use crate::world::{BoxWalls, GrainInit, MaterialParams, SimError, World, WorldConfig};
+use std::path::Path;
+use std::time::Instant;
+
+/// Errors of scene loading and benchmarking.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error("cannot read scene {path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("scene {path}, line {line}: expected `x y R theta` (4 numbers), got {text:?}")]
+    Parse { path: String, line: usize, text: String },
+    #[error(transparent)]
+    Sim(#[from] SimError),
+}
+
+/// Load a scene file: one grain a line, `x y R theta` (SI units); blank lines and lines starting
+/// with `#` are skipped.
+pub fn load_scene(path: impl AsRef<Path>) -> Result<Vec<(f64, f64, f64, f64)>, BenchError> {
+    let path = path.as_ref();
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| BenchError::Io { path: name.clone(), source })?;
+    let mut out = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let v: Vec<f64> = t.split_whitespace().filter_map(|w| w.parse().ok()).collect();
+        if v.len() != 4 || t.split_whitespace().count() != 4 {
+            return Err(BenchError::Parse { path: name, line: k + 1, text: t.to_string() });
+        }
+        out.push((v[0], v[1], v[2], v[3]));
+    }
+    Ok(out)
+}
+
+/// Result of [`run_bench`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchReport {
+    pub grains: usize,
+    pub steps: usize,
+    /// Wall-clock seconds of the stepping (after load and world construction).
+    pub seconds: f64,
+    /// grains × steps / seconds.
+    pub particle_steps_per_s: f64,
+    /// Contacts (grain–grain + grain–wall) after the last step.
+    pub contacts: usize,
+}
+
+/// The world of the reference workload for a scene as `sides`-gons.
+pub fn bench_world(scene: &[(f64, f64, f64, f64)], sides: u32, threads: usize) -> Result<World, SimError> {
+    let grains: Vec<GrainInit> =
+        scene.iter().map(|&(x, y, r, a)| GrainInit { sides, radius: r, x, y, angle: a }).collect();
+    let cfg = WorldConfig {
+        params: MaterialParams::table_i(0.5),
+        dt: 2e-6,
+        gravity: 9.81,
+        walls: BoxWalls { left: -0.20, right: 0.20, bottom: 0.0, top: 1.2 },
+        threads,
+    };
+    World::new(cfg, &grains)
+}
+
+/// Run the reference workload: `steps` steps of the scene as `sides`-gons on `threads` threads.
+pub fn run_bench(scene: &Path, sides: u32, steps: usize, threads: usize) -> Result<BenchReport, BenchError> {
+    let s = load_scene(scene)?;
+    let mut w = bench_world(&s, sides, threads)?;
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        w.step()?;
+    }
+    let seconds = t0.elapsed().as_secs_f64();
+    let st = w.contact_stats();
+    Ok(BenchReport {
+        grains: w.grain_count(),
+        steps,
+        seconds,
+        particle_steps_per_s: (w.grain_count() * steps) as f64 / seconds,
+        contacts: (st.contacts + st.wall_contacts) as usize,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scene_parsing() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.txt");
+        std::fs::write(&p, "# header\n0.1 0.2 0.0025 1.0\n\n-0.1 0.05 0.005 -2\n").unwrap();
+        let s = load_scene(&p).unwrap();
+        assert_eq!(s, vec![(0.1, 0.2, 0.0025, 1.0), (-0.1, 0.05, 0.005, -2.0)]);
+        std::fs::write(&p, "0.1 0.2 x 1.0\n").unwrap();
+        assert!(matches!(load_scene(&p), Err(BenchError::Parse { line: 1, .. })));
+    }
+}

@@ -1,0 +1,83 @@
+//! Angles: wrapping and a cheap `atan2` with a bounded error.
+//!
+//! [`fast_atan2`] is used only to *choose* which edges of a polygon can touch its neighbour
+//! (see [`super::overlap`]); the choice is widened by [`SELECT_MARGIN`], which exceeds the
+//! approximation error by two orders of magnitude, so the result of the overlap computation is
+//! exact whatever the approximation error.
+
+use std::f64::consts::PI;
+
+/// Safety margin [rad] added to angular windows computed with [`fast_atan2`]; the maximum
+/// error of `fast_atan2` is below 1e-5 rad (tested).
+pub const SELECT_MARGIN: f64 = 1e-3;
+
+/// atan2(y, x) to within 1e-5 rad, in (−π, π]; a degree-11 odd minimax polynomial for atan on
+/// [0, 1] and the usual octant reduction.
+#[inline]
+pub fn fast_atan2(y: f64, x: f64) -> f64 {
+    let ax = x.abs();
+    let ay = y.abs();
+    let (mn, mx) = if ax < ay { (ax, ay) } else { (ay, ax) };
+    if mx == 0.0 {
+        return 0.0;
+    }
+    let a = mn / mx;
+    let s = a * a;
+    let mut r = a
+        * (0.999_977_26
+            + s * (-0.332_623_47 + s * (0.193_543_46 + s * (-0.116_432_87 + s * (0.052_653_32 - s * 0.011_721_20)))));
+    if ay > ax {
+        r = 0.5 * PI - r;
+    }
+    if x < 0.0 {
+        r = PI - r;
+    }
+    if y < 0.0 {
+        -r
+    } else {
+        r
+    }
+}
+
+/// Wrap an angle to (−π, π].
+#[inline]
+pub fn wrap_angle(a: f64) -> f64 {
+    if a > -PI && a <= PI {
+        return a;
+    }
+    let w = a - 2.0 * PI * (a / (2.0 * PI)).round();
+    if w <= -PI {
+        w + 2.0 * PI
+    } else if w > PI {
+        w - 2.0 * PI
+    } else {
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_atan2_error_is_bounded() {
+        let mut worst: f64 = 0.0;
+        for k in 0..200_000 {
+            let t = -PI + 2.0 * PI * (k as f64 + 0.5) / 200_000.0;
+            let (y, x) = (3.0 * t.sin(), 3.0 * t.cos());
+            worst = worst.max((fast_atan2(y, x) - y.atan2(x)).abs());
+        }
+        assert!(worst < 1e-5, "worst error {worst}");
+        assert!(worst * 50.0 < SELECT_MARGIN);
+        assert_eq!(fast_atan2(0.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn wrap_angle_range() {
+        for &a in &[0.0, PI, -PI, 3.0 * PI, -3.0 * PI, 7.5, -7.5, 100.0, 1e-3] {
+            let w = wrap_angle(a);
+            assert!(w > -PI && w <= PI, "{a} -> {w}");
+            assert!(((a - w) / (2.0 * PI) - ((a - w) / (2.0 * PI)).round()).abs() < 1e-9);
+        }
+    }
+}

@@ -1,0 +1,250 @@
+//! Labelled Sutherland–Hodgman clipping and the summary of an overlap polygon.
+//!
+//! Every vertex of a [`ClipPoly`] carries the *owner* of its outgoing edge: polygon A
+//! ([`OWNER_A`]), polygon B ([`OWNER_B`]) or an artificial edge ([`ARTIFICIAL`], the two radii of
+//! a fan, see [`super::overlap`]). Clipping keeps the labels consistent, so in the final polygon
+//! A ∩ B a vertex whose incoming and outgoing edges belong to different polygons is exactly a
+//! boundary intersection point of A and B.
+//!
+//! [`summarize`] returns the overlap area A, its centroid P (the force point) and the contact
+//! tangent t. The boundary of A ∩ B alternates, at the intersection points q₀, q₁, …, between
+//! pieces of ∂A (inside B) and pieces of ∂B (inside A). Each piece k with chord c_k = q_end − q_start
+//! and cap area a_k (the piece closed by its chord) contributes ±a_k·ĉ_k (+ for pieces of A, − for
+//! pieces of B, whose chords run the other way), and t = Σ ±a_k ĉ_k / |Σ ±a_k ĉ_k|. With the usual
+//! two points this is t = (q₁ − q₀)/|q₁ − q₀|; with four or more it is the area-weighted mean chord
+//! direction (Matuttis & Chen 2014, ch. 7: the contact line of several intersection pairs).
+//! Since ∂A is traversed counter-clockwise, n = (t_y, −t_x) points out of A into B, and
+//! t = (−n_y, n_x) as in the `/contacts` convention. Swapping A and B flips t and n.
+
+/// Outgoing edge belongs to polygon A.
+pub const OWNER_A: u8 = 0;
+/// Outgoing edge belongs to polygon B.
+pub const OWNER_B: u8 = 1;
+/// Outgoing edge is artificial (a fan radius), never part of ∂A or ∂B.
+pub const ARTIFICIAL: u8 = 2;
+
+/// A convex polygon (counter-clockwise) with per-vertex outgoing-edge owners. Buffers are reused
+/// across calls; only `len` entries are valid.
+#[derive(Clone, Debug, Default)]
+pub struct ClipPoly {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub o: Vec<u8>,
+    pub len: usize,
+    side: Vec<f64>,
+}
+
+impl ClipPoly {
+    /// Empty polygon with room for `cap` vertices.
+    pub fn with_capacity(cap: usize) -> ClipPoly {
+        let mut p = ClipPoly::default();
+        p.ensure(cap);
+        p
+    }
+
+    /// Make room for at least `cap` vertices (never shrinks; no allocation once warm).
+    #[inline]
+    pub fn ensure(&mut self, cap: usize) {
+        if self.x.len() < cap {
+            self.x.resize(cap, 0.0);
+            self.y.resize(cap, 0.0);
+            self.o.resize(cap, 0);
+            self.side.resize(cap, 0.0);
+        }
+    }
+
+    #[inline]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Append a vertex (capacity must have been ensured).
+    #[inline]
+    pub fn push(&mut self, x: f64, y: f64, o: u8) {
+        let k = self.len;
+        self.x[k] = x;
+        self.y[k] = y;
+        self.o[k] = o;
+        self.len = k + 1;
+    }
+}
+
+/// Clip `src` by the closed half-plane left of the directed line a→b (the inside of a
+/// counter-clockwise clip polygon), writing into `dst`; `owner` labels the new edges that run
+/// along the clip line. Returns false (and leaves `dst` untouched) when no vertex of `src` lies
+/// outside, i.e. when the clip is a no-op.
+#[inline]
+pub fn clip_by_line(src: &mut ClipPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mut ClipPoly) -> bool {
+    let n = src.len;
+    let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+    let mut any_out = false;
+    for k in 0..n {
+        let s = ex * (src.y[k] - a[1]) - ey * (src.x[k] - a[0]);
+        src.side[k] = s;
+        any_out |= s < 0.0;
+    }
+    if !any_out {
+        return false;
+    }
+    dst.ensure(n + 2);
+    dst.clear();
+    for k in 0..n {
+        let k1 = if k + 1 == n { 0 } else { k + 1 };
+        let (sp, sq) = (src.side[k], src.side[k1]);
+        let (px, py, lab) = (src.x[k], src.y[k], src.o[k]);
+        if sp >= 0.0 {
+            if sq >= 0.0 {
+                dst.push(px, py, lab);
+            } else {
+                dst.push(px, py, lab);
+                let f = sp / (sp - sq);
+                dst.push(px + f * (src.x[k1] - px), py + f * (src.y[k1] - py), owner);
+            }
+        } else if sq >= 0.0 {
+            let f = sp / (sp - sq);
+            dst.push(px + f * (src.x[k1] - px), py + f * (src.y[k1] - py), lab);
+        }
+    }
+    true
+}
+
+/// Area, force point and contact line of an overlap polygon.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overlap {
+    /// Overlap area A [m²].
+    pub area: f64,
+    /// Centroid P of the overlap [m] (world coordinates once the caller added its origin).
+    pub centroid: [f64; 2],
+    /// Unit tangent t (n = (t_y, −t_x) points from A into B); `None` when ∂A and ∂B do not
+    /// cross (one polygon inside the other) or the chords cancel.
+    pub tangent: Option<[f64; 2]>,
+    /// Number of boundary intersection points found.
+    pub points: usize,
+    /// Total chord length Σ|c_k| over the pieces of ∂A [m]: the contact width w, used for the
+    /// contact stiffness Y·w/l.
+    pub width: f64,
+}
+
+/// Summarise a clipped polygon: area, centroid (relative to the polygon's own frame) and the
+/// area-weighted contact line (module docs). `None` if the area is not positive.
+pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
+    let n = p.len;
+    if n < 3 {
+        return None;
+    }
+    let (x0, y0) = (p.x[0], p.y[0]);
+    let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    for k in 1..n - 1 {
+        let (ux, uy) = (p.x[k] - x0, p.y[k] - y0);
+        let (vx, vy) = (p.x[k + 1] - x0, p.y[k + 1] - y0);
+        let cr = ux * vy - uy * vx;
+        a2 += cr;
+        cx += cr * (ux + vx);
+        cy += cr * (uy + vy);
+    }
+    if a2 <= 0.0 {
+        return None;
+    }
+    let centroid = [x0 + cx / (3.0 * a2), y0 + cy / (3.0 * a2)];
+    let is_point = |k: usize| {
+        let prev = p.o[if k == 0 { n - 1 } else { k - 1 }];
+        let cur = p.o[k];
+        prev != cur && prev != ARTIFICIAL && cur != ARTIFICIAL
+    };
+    let first = (0..n).find(|&k| is_point(k));
+    let mut out = Overlap { area: 0.5 * a2, centroid, tangent: None, points: 0, width: 0.0 };
+    let Some(f) = first else { return Some(out) };
+    let (mut tx, mut ty) = (0.0, 0.0);
+    let (mut qx, mut qy, mut owner) = (p.x[f], p.y[f], p.o[f]);
+    let (mut prx, mut pry) = (0.0, 0.0); // previous vertex relative to q
+    let mut cap2 = 0.0;
+    for step in 1..=n {
+        let k = (f + step) % n;
+        let (rx, ry) = (p.x[k] - qx, p.y[k] - qy);
+        cap2 += prx * ry - pry * rx;
+        if is_point(k) {
+            out.points += 1;
+            let len = (rx * rx + ry * ry).sqrt();
+            if len > 0.0 {
+                let w = 0.5 * cap2.abs() / len;
+                match owner {
+                    OWNER_A => {
+                        tx += w * rx;
+                        ty += w * ry;
+                        out.width += len;
+                    }
+                    OWNER_B => {
+                        tx -= w * rx;
+                        ty -= w * ry;
+                    }
+                    _ => {}
+                }
+            }
+            qx = p.x[k];
+            qy = p.y[k];
+            owner = p.o[k];
+            prx = 0.0;
+            pry = 0.0;
+            cap2 = 0.0;
+        } else {
+            prx = rx;
+            pry = ry;
+        }
+    }
+    let tl = (tx * tx + ty * ty).sqrt();
+    if tl > 0.0 && tl.is_finite() {
+        out.tangent = Some([tx / tl, ty / tl]);
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn poly(v: &[[f64; 2]], o: u8) -> ClipPoly {
+        let mut p = ClipPoly::with_capacity(v.len() + 8);
+        for q in v {
+            p.push(q[0], q[1], o);
+        }
+        p
+    }
+
+    #[test]
+    fn clip_square_by_line_keeps_left_part() {
+        let mut s = poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], OWNER_A);
+        let mut d = ClipPoly::default();
+        // keep x <= 0.25: the left side of the upward line x = 0.25
+        assert!(clip_by_line(&mut s, [0.25, 0.0], [0.25, 1.0], OWNER_B, &mut d));
+        let o = summarize(&d).unwrap();
+        assert!((o.area - 0.25).abs() < 1e-15);
+        assert!((o.centroid[0] - 0.125).abs() < 1e-15 && (o.centroid[1] - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn no_op_clip_reports_false() {
+        let mut s = poly(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], OWNER_A);
+        let mut d = ClipPoly::default();
+        assert!(!clip_by_line(&mut s, [2.0, -1.0], [2.0, 3.0], OWNER_B, &mut d));
+    }
+
+    #[test]
+    fn summary_of_offset_rectangle_has_horizontal_tangent() {
+        // A = [0,1]², B = [0.5,1.5]×[1−δ,2−δ]: overlap [0.5,1]×[1−δ,1], n ≈ +y.
+        let d = 1e-3;
+        let mut p = ClipPoly::with_capacity(8);
+        p.push(0.5, 1.0 - d, OWNER_B);
+        p.push(1.0, 1.0 - d, OWNER_A);
+        p.push(1.0, 1.0, OWNER_A);
+        p.push(0.5, 1.0, OWNER_B);
+        let o = summarize(&p).unwrap();
+        assert!((o.area - 0.5 * d).abs() < 1e-15);
+        assert_eq!(o.points, 2);
+        let t = o.tangent.unwrap();
+        let n = [t[1], -t[0]];
+        let exp = [-0.5 / (0.25f64 + d * d).sqrt(), d / (0.25f64 + d * d).sqrt()];
+        assert!((t[0] - exp[0]).abs() < 1e-12 && (t[1] - exp[1]).abs() < 1e-12);
+        assert!(n[1] > 0.99);
+        assert!((o.width - (0.25f64 + d * d).sqrt()).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,276 @@
+//! The DEM world: grains, walls, contacts and the time step.
+//!
+//! * [`config`]: inputs ([`WorldConfig`], [`GrainInit`], [`WallControl`], …) and the dt bound.
+//! * [`grains`]: structure-of-arrays storage of the grains.
+//! * [`neighbors`]: Verlet list with skin, from a cell list, carrying the contact history.
+//! * [`pairs`]: narrow phase + contact law of a grain pair.
+//! * [`walls`]: walls, servo, grain–wall contacts.
+//! * [`step`]: velocity-Verlet integration and the parallel, deterministic force loop.
+//! * [`output`]: energy, statistics and the `/particles` and `/contacts` columns.
+
+pub mod checks;
+pub mod config;
+pub mod error;
+pub mod grains;
+pub mod neighbors;
+pub mod output;
+pub mod pairs;
+pub mod step;
+pub mod walls;
+
+pub use config::{
+    stable_dt_bound, BoxWalls, GrainInit, MaterialParams, ServoParams, StabilityLimits, WallControl, WorldConfig,
+};
+pub use error::{Instability, SimError};
+pub use output::ContactStats;
+pub use quadron::model::Wall;
+
+use grains::Grains;
+use neighbors::NeighborList;
+use walls::{WallSlot, WallState};
+
+/// Verlet skin as a fraction of the smallest circum-radius (default 0.2): larger skins mean
+/// rarer rebuilds but more candidate pairs.
+pub const DEFAULT_SKIN_FRACTION: f64 = 0.2;
+
+/// Per-block partial results of the parallel loops (fixed block size ⇒ fixed reduction order).
+#[derive(Clone, Copy, Debug, Default)]
+struct BlockPartial {
+    max_disp2: f64,
+    max_step_frac: f64,
+    bad: bool,
+    wall_force: [f64; 4],
+    wall_stiffness: [f64; 4],
+    wall_contacts: [u32; 4],
+    max_overlap: f64,
+}
+
+/// A 2D polygon DEM world (see the module docs).
+pub struct World {
+    params: MaterialParams,
+    dt: f64,
+    gravity: f64,
+    time: f64,
+    steps: u64,
+    grains: Grains,
+    nl: NeighborList,
+    walls: WallState,
+    wall_slots: Vec<[WallSlot; 4]>,
+    servo: ServoParams,
+    limits: StabilityLimits,
+    threads: usize,
+    pool: Option<rayon::ThreadPool>,
+    grain_partials: Vec<BlockPartial>,
+    pair_partials: Vec<BlockPartial>,
+}
+
+impl std::fmt::Debug for World {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("World")
+            .field("grains", &self.grains.len())
+            .field("time", &self.time)
+            .field("steps", &self.steps)
+            .field("threads", &self.threads)
+            .finish()
+    }
+}
+
+impl World {
+    /// Build a world: validates the configuration and the grains, rejects Δt above
+    /// [`stable_dt_bound`] of the lightest grain, builds the neighbour list and evaluates the
+    /// initial forces (with Ȧ = 0, so pre-existing overlaps are not damped on the first step).
+    pub fn new(cfg: WorldConfig, grains: &[GrainInit]) -> Result<World, SimError> {
+        cfg.validate()?;
+        if grains.is_empty() {
+            return Err(SimError::InvalidGrain { index: 0, reason: "no grains".into() });
+        }
+        for (k, g) in grains.iter().enumerate() {
+            g.validate(k)?;
+        }
+        let g = Grains::new(grains, &cfg.params);
+        let min_mass = g.mass.iter().cloned().fold(f64::INFINITY, f64::min);
+        let bound = stable_dt_bound(min_mass, cfg.params.youngs_modulus);
+        if cfg.dt > bound {
+            return Err(SimError::InvalidTimeStep { dt: cfg.dt, bound });
+        }
+        let threads = if cfg.threads == 0 {
+            std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+        } else {
+            cfg.threads
+        };
+        let pool = if threads > 1 {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| SimError::ThreadPool { threads, message: e.to_string() })?,
+            )
+        } else {
+            None
+        };
+        let skin = DEFAULT_SKIN_FRACTION * g.min_radius();
+        let n = g.len();
+        let mut w = World {
+            params: cfg.params,
+            dt: cfg.dt,
+            gravity: cfg.gravity,
+            time: 0.0,
+            steps: 0,
+            grains: g,
+            nl: NeighborList::new(skin),
+            walls: WallState::new(&cfg.walls),
+            wall_slots: vec![[WallSlot { a_prev: -1.0, ..Default::default() }; 4]; n],
+            servo: ServoParams::default(),
+            limits: StabilityLimits::default(),
+            threads,
+            pool,
+            grain_partials: Vec::new(),
+            pair_partials: Vec::new(),
+        };
+        w.rebuild_neighbors();
+        for p in &mut w.nl.pairs {
+            p.a_prev = -1.0;
+        }
+        w.compute_forces(0.0);
+        Ok(w)
+    }
+
+    /// Simulation time t [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Number of steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.steps
+    }
+
+    /// Time step Δt [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Worker threads in use.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Material parameters in use.
+    pub fn params(&self) -> &MaterialParams {
+        &self.params
+    }
+
+    /// Gravity g [m/s²] along −y (0 = off).
+    pub fn set_gravity(&mut self, g: f64) {
+        self.gravity = g;
+    }
+
+    /// Gravity g [m/s²] along −y.
+    pub fn gravity(&self) -> f64 {
+        self.gravity
+    }
+
+    /// Inter-particle friction μ (walls stay frictionless). Takes effect at the next step.
+    pub fn set_friction(&mut self, mu: f64) {
+        self.params.friction = mu;
+    }
+
+    /// Damping constant γ.
+    pub fn set_damping(&mut self, gamma: f64) {
+        self.params.damping = gamma;
+    }
+
+    /// Control of a movable wall; the bottom wall is always fixed (the call is ignored for it).
+    pub fn set_wall_control(&mut self, wall: Wall, c: WallControl) {
+        if wall != Wall::Bottom {
+            self.walls.control[walls::index(wall)] = c;
+        }
+    }
+
+    /// Current control of a wall.
+    pub fn wall_control(&self, wall: Wall) -> WallControl {
+        self.walls.control[walls::index(wall)]
+    }
+
+    /// Servo gain and speed limit (see [`ServoParams`]).
+    pub fn set_servo_params(&mut self, s: ServoParams) {
+        self.servo = s;
+    }
+
+    pub fn servo_params(&self) -> ServoParams {
+        self.servo
+    }
+
+    /// Instability thresholds (see [`StabilityLimits`]).
+    pub fn set_stability_limits(&mut self, l: StabilityLimits) {
+        self.limits = l;
+    }
+
+    /// Wall position [m] (y of bottom/top, x of left/right).
+    pub fn wall_position(&self, w: Wall) -> f64 {
+        self.walls.pos[walls::index(w)]
+    }
+
+    /// Move a wall to a position [m] (e.g. to bring the lid down onto a deposited pile).
+    pub fn set_wall_position(&mut self, w: Wall, pos: f64) {
+        self.walls.pos[walls::index(w)] = pos;
+    }
+
+    /// Wall velocity [m/s] in the last step (x for side walls, y for top/bottom).
+    pub fn wall_velocity(&self, w: Wall) -> f64 {
+        self.walls.vel[walls::index(w)]
+    }
+
+    /// Magnitude of the total normal force the grains exert on the wall [N].
+    pub fn wall_force(&self, w: Wall) -> f64 {
+        self.walls.force[walls::index(w)]
+    }
+
+    /// Wall pressure = force / current wall length [N/m].
+    pub fn wall_pressure(&self, w: Wall) -> f64 {
+        self.walls.pressure(walls::index(w))
+    }
+
+    /// Number of grains.
+    pub fn grain_count(&self) -> usize {
+        self.grains.len()
+    }
+
+    /// Mass of the lightest grain [kg].
+    pub fn min_mass(&self) -> f64 {
+        self.grains.mass.iter().cloned().fold(f64::INFINITY, f64::min)
+    }
+
+    /// Total mass [kg].
+    pub fn total_mass(&self) -> f64 {
+        self.grains.mass.iter().sum()
+    }
+
+    /// Kinetic energy, translational + rotational [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        self.grains.kinetic_energy()
+    }
+
+    /// Number of neighbour-list rebuilds so far.
+    pub fn neighbor_rebuilds(&self) -> u64 {
+        self.nl.rebuilds
+    }
+
+    /// Read access to the grain columns.
+    pub fn grains(&self) -> &Grains {
+        &self.grains
+    }
+
+    /// Set a grain's velocity (v_x, v_y, ω) (for tests and initial conditions).
+    pub fn set_velocity(&mut self, grain: usize, v: [f64; 3]) {
+        self.grains.vel[grain] = v;
+    }
+
+    fn rebuild_neighbors(&mut self) {
+        self.nl.rebuild(&self.grains);
+        let blocks = self.nl.pairs.len().div_ceil(step::PAIR_BLOCK).max(1);
+        self.pair_partials.resize(blocks, BlockPartial::default());
+        let gb = self.grains.len().div_ceil(step::GRAIN_BLOCK).max(1);
+        self.grain_partials.resize(gb, BlockPartial::default());
+    }
+}

@@ -1,0 +1,241 @@
+//! Time integration (velocity Verlet) and the parallel, deterministic force loop.
+//!
+//! One step of Δt, for every grain (x, θ positions; v, ω velocities; a = F/m, α = τ/I):
+//!
+//! 1. walls: velocities from their controls (servo on the last forces), positions += v Δt;
+//! 2. half kick and drift: v ← v + a Δt/2, x ← x + v Δt, θ ← θ + ω Δt;
+//! 3. broad phase: rebuild the Verlet list if a grain moved more than skin/2 since the last one;
+//! 4. pair forces F(x(t+Δt), v(t+Δt/2)) in parallel, each pair writing only its own slot;
+//! 5. per grain, in parallel: gather the pair forces in the fixed CSR order, add the wall
+//!    contacts and gravity, a ← F/m, and the second half kick v ← v + a Δt/2.
+//!
+//! Velocity Verlet is symplectic and time reversible for conservative forces: with γ = 0 and
+//! μ = 0 the energy error stays bounded (O(Δt²), no drift; tested in `engine_collision`). The
+//! velocity-dependent forces (damping, Cundall–Strack) use the half-step velocity v(t+Δt/2), at
+//! which Ȧ = (A(t+Δt) − A(t))/Δt is the matching central difference.
+//!
+//! Determinism: the per-grain sums run over a fixed order, and the reductions over grains
+//! (wall forces) run over fixed blocks of [`GRAIN_BLOCK`] grains summed in block order, so the
+//! result is bit-identical for any thread count.
+
+use super::pairs::compute_pair;
+use super::walls::{self, wall_contact};
+use super::{BlockPartial, Instability, SimError, World};
+use crate::geometry::angle::wrap_angle;
+use crate::geometry::Scratch;
+use rayon::prelude::*;
+use std::cell::RefCell;
+
+/// Grains per block in the per-grain loops (fixed: it fixes the reduction order).
+pub const GRAIN_BLOCK: usize = 256;
+/// Pairs per block in the pair loop.
+pub const PAIR_BLOCK: usize = 256;
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+impl World {
+    /// Advance by one Δt. On an instability (non-finite values, an overlap above
+    /// [`super::StabilityLimits::max_overlap_fraction`], a grain moving more than
+    /// [`super::StabilityLimits::max_step_fraction`] of its radius per step) it returns
+    /// [`SimError::Unstable`] naming the grains and the time; the state is then not usable.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let dt = self.dt;
+        self.walls.advance(dt, &self.servo);
+        let (max_disp2, bad) = self.kick_drift();
+        self.time += dt;
+        self.steps += 1;
+        if bad {
+            return Err(self.unstable(Instability::NonFinite));
+        }
+        let half = 0.5 * self.nl.skin;
+        if max_disp2 > half * half {
+            self.rebuild_neighbors();
+        }
+        self.compute_forces(dt);
+        self.check()
+    }
+
+    /// Steps 2 of the module docs; returns the largest squared displacement since the last
+    /// rebuild and whether a non-finite value appeared.
+    fn kick_drift(&mut self) -> (f64, bool) {
+        let dt = self.dt;
+        let h = 0.5 * dt;
+        let g = &mut self.grains;
+        let refp = &self.nl.ref_pos;
+        let work = |((((pos, th), vel), acc), (rp, part)): (
+            (((&mut [[f64; 4]], &mut [f64]), &mut [[f64; 3]]), &[[f64; 3]]),
+            (&[[f64; 2]], &mut BlockPartial),
+        )| {
+            let mut md: f64 = 0.0;
+            let mut bad = false;
+            for k in 0..pos.len() {
+                let v = &mut vel[k];
+                let a = acc[k];
+                v[0] += a[0] * h;
+                v[1] += a[1] * h;
+                v[2] += a[2] * h;
+                let p = &mut pos[k];
+                p[0] += v[0] * dt;
+                p[1] += v[1] * dt;
+                let t = wrap_angle(th[k] + v[2] * dt);
+                th[k] = t;
+                let (s, c) = t.sin_cos();
+                p[2] = c;
+                p[3] = s;
+                let (dx, dy) = (p[0] - rp[k][0], p[1] - rp[k][1]);
+                let d2 = dx * dx + dy * dy;
+                bad |= !d2.is_finite() || !t.is_finite();
+                md = md.max(d2);
+            }
+            part.max_disp2 = md;
+            part.bad = bad;
+        };
+        let parts = &mut self.grain_partials;
+        let b = GRAIN_BLOCK;
+        match &self.pool {
+            Some(pool) => pool.install(|| {
+                g.pos
+                    .par_chunks_mut(b)
+                    .zip(g.theta.par_chunks_mut(b))
+                    .zip(g.vel.par_chunks_mut(b))
+                    .zip(g.acc.par_chunks(b))
+                    .zip(refp.par_chunks(b).zip(parts.par_iter_mut()))
+                    .for_each(work)
+            }),
+            None => g
+                .pos
+                .chunks_mut(b)
+                .zip(g.theta.chunks_mut(b))
+                .zip(g.vel.chunks_mut(b))
+                .zip(g.acc.chunks(b))
+                .zip(refp.chunks(b).zip(parts.iter_mut()))
+                .for_each(work),
+        }
+        let mut md: f64 = 0.0;
+        let mut bad = false;
+        for p in &self.grain_partials {
+            md = md.max(p.max_disp2);
+            bad |= p.bad;
+        }
+        (md, bad)
+    }
+
+    /// Steps 4–5 of the module docs with step size `dt` (0 at construction: forces only).
+    pub(super) fn compute_forces(&mut self, dt: f64) {
+        let h = 0.5 * dt;
+        let params = self.params;
+        let grains = &self.grains;
+        // 4. pairs
+        let pair_work = |(block, part): (&mut [super::neighbors::PairSlot], &mut BlockPartial)| {
+            SCRATCH.with(|s| {
+                let s = &mut *s.borrow_mut();
+                let mut mx: f64 = 0.0;
+                for slot in block.iter_mut() {
+                    mx = mx.max(compute_pair(slot, grains, &params, dt, s));
+                }
+                part.max_overlap = mx;
+            })
+        };
+        let pairs = &mut self.nl.pairs;
+        let pparts = &mut self.pair_partials;
+        match &self.pool {
+            Some(pool) => pool.install(|| pairs.par_chunks_mut(PAIR_BLOCK).zip(pparts.par_iter_mut()).for_each(pair_work)),
+            None => pairs.chunks_mut(PAIR_BLOCK).zip(pparts.iter_mut()).for_each(pair_work),
+        }
+        // 5. gather, walls, gravity, second half kick
+        let pairs = &self.nl.pairs;
+        let adj = &self.nl.adj;
+        let adj_start = &self.nl.adj_start;
+        let offsets = [self.walls.offset(0), self.walls.offset(1), self.walls.offset(2), self.walls.offset(3)];
+        let gravity = self.gravity;
+        let g = &mut self.grains;
+        // shared read-only columns; `vel` and `acc` are borrowed exclusively below
+        let (pos_c, theta_c, radius_c, shape_c, shapes_c) = (&g.pos, &g.theta, &g.radius, &g.shape, &g.shapes);
+        let (mass_c, inv_mass_c, inv_inertia_c, area_c) = (&g.mass, &g.inv_mass, &g.inv_inertia, &g.area);
+        let gather = |(bi, ((vel, acc), (ws, part))): (
+            usize,
+            ((&mut [[f64; 3]], &mut [[f64; 3]]), (&mut [[walls::WallSlot; 4]], &mut BlockPartial)),
+        )| {
+            let base = bi * GRAIN_BLOCK;
+            let mut out = BlockPartial::default();
+            for k in 0..vel.len() {
+                let gi = base + k;
+                let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
+                for &e in &adj[adj_start[gi] as usize..adj_start[gi + 1] as usize] {
+                    let p = &pairs[(e >> 1) as usize];
+                    if e & 1 == 0 {
+                        fx -= p.f[0];
+                        fy -= p.f[1];
+                        tq += p.ti;
+                    } else {
+                        fx += p.f[0];
+                        fy += p.f[1];
+                        tq += p.tj;
+                    }
+                }
+                let pos = pos_c[gi];
+                let r = radius_c[gi];
+                let unit = &shapes_c[shape_c[gi] as usize];
+                let m = mass_c[gi];
+                for w in 0..4 {
+                    let slot = &mut ws[k][w];
+                    let (f, t) = wall_contact(slot, w, offsets[w], unit, pos, theta_c[gi], r, m, &params, dt);
+                    if slot.area > 0.0 {
+                        fx += f[0];
+                        fy += f[1];
+                        tq += t;
+                        out.wall_force[w] += slot.fnorm;
+                        out.wall_stiffness[w] += slot.stiffness;
+                        out.wall_contacts[w] += 1;
+                        out.max_overlap = out.max_overlap.max(slot.area / area_c[gi]);
+                    }
+                }
+                fy -= m * gravity;
+                let a = [fx * inv_mass_c[gi], fy * inv_mass_c[gi], tq * inv_inertia_c[gi]];
+                acc[k] = a;
+                let v = &mut vel[k];
+                v[0] += a[0] * h;
+                v[1] += a[1] * h;
+                v[2] += a[2] * h;
+                let speed2 = v[0] * v[0] + v[1] * v[1];
+                out.bad |= !(speed2.is_finite() && v[2].is_finite() && a[0].is_finite() && a[1].is_finite() && a[2].is_finite());
+                out.max_step_frac = out.max_step_frac.max(speed2.sqrt() * dt / r);
+            }
+            *part = out;
+        };
+        let (vel, acc) = (&mut g.vel, &mut g.acc);
+        let ws = &mut self.wall_slots;
+        let parts = &mut self.grain_partials;
+        let b = GRAIN_BLOCK;
+        match &self.pool {
+            Some(pool) => pool.install(|| {
+                vel.par_chunks_mut(b)
+                    .zip(acc.par_chunks_mut(b))
+                    .zip(ws.par_chunks_mut(b).zip(parts.par_iter_mut()))
+                    .enumerate()
+                    .for_each(gather)
+            }),
+            None => vel
+                .chunks_mut(b)
+                .zip(acc.chunks_mut(b))
+                .zip(ws.chunks_mut(b).zip(parts.iter_mut()))
+                .enumerate()
+                .for_each(gather),
+        }
+        let mut force = [0.0; 4];
+        let mut stiff = [0.0; 4];
+        let mut count = [0u32; 4];
+        for p in &self.grain_partials {
+            for w in 0..4 {
+                force[w] += p.wall_force[w];
+                stiff[w] += p.wall_stiffness[w];
+                count[w] += p.wall_contacts[w];
+            }
+        }
+        self.walls.force = force;
+        self.walls.stiffness = stiff;
+        self.walls.contacts = count;
+    }
+}

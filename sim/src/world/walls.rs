@@ -1,0 +1,214 @@
+//! The four frictionless walls: positions, controls (fixed, prescribed velocity, pressure
+//! servo), the grain–wall contact law and the wall forces and pressures.
+//!
+//! A wall is the half-plane beyond its line; its unit normal n points from the grains into the
+//! wall and it is always the `j` side of a contact. The grain–wall force is the grain–grain law
+//! with |r_B| → ∞ (l = 4|r_A|), m_eff = m_grain, and no tangential force. The force the grain
+//! exerts on the wall is F_N n; the wall pushes the grain with −F_N n.
+
+use super::config::{BoxWalls, MaterialParams, ServoParams, WallControl};
+use crate::contact::{normal_force, wall_characteristic_length};
+use crate::geometry::{halfplane_overlap, UnitPolygon};
+use quadron::model::Wall;
+use std::f64::consts::PI;
+
+/// Walls in storage order (= `Wall::ALL`: bottom, right, top, left).
+pub const WALLS: [Wall; 4] = Wall::ALL;
+
+/// Storage index of a wall.
+#[inline]
+pub fn index(w: Wall) -> usize {
+    match w {
+        Wall::Bottom => 0,
+        Wall::Right => 1,
+        Wall::Top => 2,
+        Wall::Left => 3,
+    }
+}
+
+/// Unit normal n (into the wall) and its angle φ_n for wall index k.
+#[inline]
+pub fn normal(k: usize) -> ([f64; 2], f64) {
+    match k {
+        0 => ([0.0, -1.0], -0.5 * PI),
+        1 => ([1.0, 0.0], 0.0),
+        2 => ([0.0, 1.0], 0.5 * PI),
+        _ => ([-1.0, 0.0], PI),
+    }
+}
+
+/// Positions, velocities, controls and last forces of the four walls.
+#[derive(Clone, Debug)]
+pub struct WallState {
+    /// Position [m]: y for bottom/top, x for left/right.
+    pub pos: [f64; 4],
+    /// Velocity [m/s] along the same axis.
+    pub vel: [f64; 4],
+    pub control: [WallControl; 4],
+    /// Total normal force of the grains on each wall in the last step [N].
+    pub force: [f64; 4],
+    /// Total grain–wall contact stiffness Σ Y·w/l in the last step [N/m].
+    pub stiffness: [f64; 4],
+    /// Number of grain–wall contacts in the last step.
+    pub contacts: [u32; 4],
+}
+
+impl WallState {
+    pub fn new(b: &BoxWalls) -> WallState {
+        WallState {
+            pos: [b.bottom, b.right, b.top, b.left],
+            vel: [0.0; 4],
+            control: [WallControl::Fixed; 4],
+            force: [0.0; 4],
+            stiffness: [0.0; 4],
+            contacts: [0; 4],
+        }
+    }
+
+    /// s_w of wall k: the wall is {x : x·n ≥ s_w}.
+    #[inline]
+    pub fn offset(&self, k: usize) -> f64 {
+        match k {
+            0 => -self.pos[0],
+            1 => self.pos[1],
+            2 => self.pos[2],
+            _ => -self.pos[3],
+        }
+    }
+
+    /// Current length of wall k [m]: box width for bottom/top, height for left/right.
+    #[inline]
+    pub fn length(&self, k: usize) -> f64 {
+        match k {
+            0 | 2 => self.pos[1] - self.pos[3],
+            _ => self.pos[2] - self.pos[0],
+        }
+    }
+
+    /// Pressure on wall k = force / length [N/m].
+    #[inline]
+    pub fn pressure(&self, k: usize) -> f64 {
+        let l = self.length(k);
+        if l > 0.0 {
+            self.force[k] / l
+        } else {
+            0.0
+        }
+    }
+
+    /// Set the velocities from the controls (the servo uses the last step's force and
+    /// stiffness, see [`ServoParams`]) and advance the positions by Δt.
+    pub fn advance(&mut self, dt: f64, servo: &ServoParams) {
+        for k in 1..4 {
+            let v = match self.control[k] {
+                WallControl::Fixed => 0.0,
+                WallControl::Velocity(v) => v,
+                WallControl::Servo { pressure } => {
+                    let err = self.pressure(k) - pressure;
+                    let vmax = servo.max_velocity;
+                    let v_out = if self.stiffness[k] > 0.0 {
+                        (servo.relaxation * err * self.length(k) / (self.stiffness[k] * dt)).clamp(-vmax, vmax)
+                    } else if err < 0.0 {
+                        -vmax
+                    } else {
+                        0.0
+                    };
+                    // outward is +x for the right wall, +y for the top, −x for the left
+                    if k == 3 {
+                        -v_out
+                    } else {
+                        v_out
+                    }
+                }
+            };
+            self.vel[k] = v;
+            self.pos[k] += v * dt;
+        }
+        self.vel[0] = 0.0;
+    }
+}
+
+/// One grain's contact with one wall in the last step (area 0: none).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallSlot {
+    /// Previous area (history for Ȧ; < 0 = unknown, use Ȧ = 0).
+    pub a_prev: f64,
+    pub area: f64,
+    pub p: [f64; 2],
+    pub fnorm: f64,
+    /// Contact stiffness Y·w/l [N/m].
+    pub stiffness: f64,
+}
+
+/// Force [N] and torque [N m] on a grain from wall k, updating its slot.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn wall_contact(
+    slot: &mut WallSlot,
+    k: usize,
+    s_w: f64,
+    unit: &UnitPolygon,
+    pos: [f64; 4],
+    theta: f64,
+    r: f64,
+    mass: f64,
+    params: &MaterialParams,
+    dt: f64,
+) -> ([f64; 2], f64) {
+    let (n, phi) = normal(k);
+    let c = [pos[0], pos[1]];
+    let Some(o) = halfplane_overlap(unit, c, r, theta, [pos[2], pos[3]], n, phi, s_w) else {
+        if slot.area != 0.0 || slot.a_prev != 0.0 {
+            *slot = WallSlot::default();
+        }
+        return ([0.0; 2], 0.0);
+    };
+    let ra = [o.centroid[0] - c[0], o.centroid[1] - c[1]];
+    let l = wall_characteristic_length((ra[0] * ra[0] + ra[1] * ra[1]).sqrt());
+    let rate = if slot.a_prev < 0.0 { 0.0 } else { (o.area - slot.a_prev) / dt };
+    let fn_ = normal_force(params.youngs_modulus, params.damping, mass, o.area, rate, l).total;
+    let f = [-fn_ * n[0], -fn_ * n[1]];
+    *slot = WallSlot {
+        a_prev: o.area,
+        area: o.area,
+        p: o.centroid,
+        fnorm: fn_,
+        stiffness: if l > 0.0 { params.youngs_modulus * o.width / l } else { 0.0 },
+    };
+    (f, ra[0] * f[1] - ra[1] * f[0])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geometry_of_the_box() {
+        let w = WallState::new(&BoxWalls { left: -0.2, right: 0.2, bottom: 0.0, top: 1.0 });
+        assert_eq!(w.length(0), 0.4 as f64);
+        assert!((w.length(1) - 1.0).abs() < 1e-15);
+        // a point inside the box is outside every wall half-plane
+        for k in 0..4 {
+            let (n, _) = normal(k);
+            assert!(0.0 * n[0] + 0.5 * n[1] < w.offset(k), "wall {k}");
+        }
+        for wall in WALLS {
+            assert_eq!(normal(index(wall)).0, wall.normal());
+        }
+    }
+
+    #[test]
+    fn servo_moves_towards_target() {
+        let mut w = WallState::new(&BoxWalls { left: -0.2, right: 0.2, bottom: 0.0, top: 1.0 });
+        w.control[2] = WallControl::Servo { pressure: 100.0 };
+        w.control[3] = WallControl::Servo { pressure: 100.0 };
+        let sp = ServoParams::default();
+        w.advance(1e-6, &sp); // no contacts: move in at v_max
+        assert_eq!(w.vel[2], -sp.max_velocity);
+        assert_eq!(w.vel[3], sp.max_velocity);
+        w.force[2] = 2.0 * 100.0 * w.length(2);
+        w.stiffness[2] = 1e9;
+        w.advance(1e-6, &sp); // over-pressure: move out
+        assert!(w.vel[2] > 0.0);
+    }
+}
