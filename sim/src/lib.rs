@@ -11,7 +11,7 @@ pub mod world;
 
 pub use world::{SimError, World};
 
-// Protocol / CLI modules of the `sim` crate (owned by the protocol helper; enable as they land):
+// Protocol, config, CLI and recording (owned by the protocol helper).
 pub mod cli;
 pub mod commands;
 pub mod config;
