@@ -1,0 +1,115 @@
+//! The pressure servo on a packing, and determinism across thread counts.
+
+use quadron_sim::world::{BoxWalls, GrainInit, MaterialParams, Wall, WallControl, World, WorldConfig};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A loose lattice of mixed polygons, deposited under gravity for `settle` steps.
+fn packing(threads: usize, settle: usize) -> World {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let r = 0.0025;
+    let (cols, rows) = (10, 10);
+    let pitch = 2.3 * 2.0 * r;
+    let width = cols as f64 * pitch;
+    let mut grains = Vec::new();
+    for row in 0..rows {
+        for col in 0..cols {
+            let rr = if rng.random_bool(0.2) { 1.8 * r } else { r };
+            let sides = [5, 6, 13, 64][rng.random_range(0..4)];
+            grains.push(GrainInit {
+                sides,
+                radius: rr,
+                x: -0.5 * width + (col as f64 + 0.5) * pitch + rng.random_range(-0.2..0.2) * r,
+                y: (row as f64 + 0.5) * pitch,
+                angle: rng.random_range(-3.2..3.2),
+            });
+        }
+    }
+    let cfg = WorldConfig {
+        params: MaterialParams::table_i(0.0),
+        dt: 2e-6,
+        gravity: 9.81,
+        walls: BoxWalls { left: -0.5 * width, right: 0.5 * width, bottom: 0.0, top: rows as f64 * pitch + 0.01 },
+        threads,
+    };
+    let mut w = World::new(cfg, &grains).unwrap();
+    w.set_damping(0.8);
+    for _ in 0..settle {
+        w.step().unwrap();
+    }
+    w
+}
+
+fn top_of_pile(w: &World) -> f64 {
+    let g = w.grains();
+    (0..g.len()).map(|k| g.pos[k][1] + g.radius[k]).fold(f64::NEG_INFINITY, f64::max)
+}
+
+#[test]
+fn servo_walls_converge_to_target_pressure() {
+    let mut w = packing(2, 40_000);
+    let p0 = 2e4;
+    w.set_gravity(0.0);
+    let lid = top_of_pile(&w) + 1e-4;
+    w.set_wall_position(Wall::Top, lid);
+    for wall in [Wall::Left, Wall::Right, Wall::Top] {
+        w.set_wall_control(wall, WallControl::Servo { pressure: p0 });
+    }
+    w.set_wall_control(Wall::Bottom, WallControl::Velocity(1.0)); // ignored: the floor is fixed
+    let mut converged_at = None;
+    for chunk in 0..100 {
+        let mut mean = [0.0; 3];
+        let n = 2000;
+        for _ in 0..n {
+            w.step().unwrap();
+            for (k, wall) in [Wall::Left, Wall::Right, Wall::Top].iter().enumerate() {
+                mean[k] += w.wall_pressure(*wall) / n as f64;
+            }
+        }
+        if mean.iter().all(|m| (m - p0).abs() < 0.01 * p0) {
+            converged_at = Some((chunk, mean));
+            break;
+        }
+    }
+    let (chunk, mean) = converged_at.expect("servo did not converge to within 1 % in 200 000 steps");
+    assert_eq!(w.wall_position(Wall::Bottom), 0.0);
+    assert_eq!(w.wall_velocity(Wall::Bottom), 0.0);
+    // the packing is now confined: the floor carries p0 too (no gravity), within 2 %
+    let mut fb = 0.0;
+    for _ in 0..2000 {
+        w.step().unwrap();
+        fb += w.wall_pressure(Wall::Bottom) / 2000.0;
+    }
+    assert!((fb - p0).abs() < 0.02 * p0, "floor pressure {fb} (servo walls {mean:?} after {chunk} chunks)");
+    assert!(w.contact_stats().max_overlap < 0.01);
+}
+
+#[test]
+fn one_and_two_threads_are_bit_identical() {
+    let run = |threads: usize| {
+        let mut w = packing(threads, 3000);
+        w.set_friction(0.5);
+        w.set_wall_control(Wall::Top, WallControl::Velocity(-0.05));
+        w.set_wall_control(Wall::Left, WallControl::Servo { pressure: 1e3 });
+        w.set_wall_control(Wall::Right, WallControl::Servo { pressure: 1e3 });
+        for _ in 0..3000 {
+            w.step().unwrap();
+        }
+        let mut p = quadron::Particles::default();
+        let mut c = quadron::Contacts::default();
+        w.fill_particles(&mut p);
+        w.fill_contacts(&mut c);
+        let g = w.grains();
+        let bits: Vec<u64> = g.pos.iter().flatten().chain(g.vel.iter().flatten()).map(|v| v.to_bits()).collect();
+        let walls: Vec<u64> = Wall::ALL.iter().map(|&x| w.wall_position(x).to_bits() ^ w.wall_force(x).to_bits()).collect();
+        (bits, walls, p, c, w.kinetic_energy().to_bits())
+    };
+    let a = run(1);
+    let b = run(2);
+    assert!(!a.3.i.is_empty(), "no contacts: the test would be vacuous");
+    assert_eq!(a.0, b.0, "grain state differs");
+    assert_eq!(a.1, b.1, "walls differ");
+    assert_eq!(a.2, b.2, "/particles differ");
+    assert_eq!(a.3, b.3, "/contacts differ");
+    assert_eq!(a.4, b.4);
+}
