@@ -33,6 +33,7 @@ pub struct SimConfig {
     pub deposit: DepositConfig,
     pub isotropic: IsotropicConfig,
     pub shear: ShearConfig,
+    pub servo: ServoConfig,
     pub recording: RecordingConfig,
 }
 
@@ -95,6 +96,11 @@ pub struct TimeConfig {
 pub struct DepositConfig {
     /// Gravitational acceleration g [m/s²] (pointing −y), on during deposition only.
     pub gravity: f64,
+    /// Normal damping constant γ during deposition only [-]. Deposition just generates a
+    /// dense packing, so it may be damped harder than the material (`material.damping`,
+    /// which applies from compression on) to stop grains bouncing off the growing pile;
+    /// the paper does not give a value.
+    pub damping: f64,
     /// Deposition ends once the mean kinetic energy per grain E_k/N_g [J] is below this, but
     /// not before the free-fall time √(2·height/g) of the domain has passed.
     pub kinetic_energy_per_grain: f64,
@@ -133,6 +139,28 @@ pub struct ShearConfig {
     pub strain_max: f64,
     /// Step cap of the shear phase; hitting it before ε_max is an error.
     pub max_steps: u64,
+}
+
+/// The wall servo (Cundall 1988) holding P0 on the left, right and (before shear) top walls:
+/// outward wall speed v = α·(P − P0)·L/(k_wall·Δt), clamped to |v| ≤ v_max, with L the wall
+/// length and k_wall the current stiffness of its grain contacts (see
+/// `quadron_sim::world::ServoParams`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoConfig {
+    /// Relaxation factor α per step [-] (0 < α ≤ 1): the fraction of the pressure error the
+    /// wall corrects per step if the grains stood still.
+    pub relaxation: f64,
+    /// v_max during compression and relaxation [m/s]: small, so the walls close on the pile
+    /// without ramming it.
+    pub compress_max_velocity: f64,
+    /// v_max during shear [m/s]: must exceed the side walls' outward speed
+    /// ≈ v_y·w/(2h) plus dilatancy.
+    pub shear_max_velocity: f64,
+    /// Integral time τ_i of the side walls' pressure hold during shear [s]: the servo target
+    /// T follows dT/dt = −(P − P0)/τ_i, removing the proportional servo's lag behind moving
+    /// walls (see `quadron_sim::protocol::servo`).
+    pub integral_time: f64,
 }
 
 /// Recording cadence.

@@ -22,13 +22,13 @@
 //! quasi-static (I ≲ 1e-3), at the upper edge.
 //!
 //! # `tiny` — tests
-//! 80 grains in a 0.06 m wide domain, Y = 1e7 N/m, Δt = 1e-5 s, v_y = 20 mm/s
-//! (h0 ≈ 0.04 m, I ≈ 1e-3), relaxation tolerance 1e-2. Finishes in seconds; it is a
+//! 80 grains in a 0.08 m wide domain, Y = 1e7 N/m, Δt = 1e-5 s, v_y = 20 mm/s
+//! (h0 ≈ 0.03 m, I ≈ 1.5e-3), relaxation tolerance 1e-2. Finishes in seconds; it is a
 //! smoke-and-determinism workload, not a physics result.
 
 use super::{
     DepositConfig, DomainConfig, GrainsConfig, IsotropicConfig, MaterialConfig, RecordingConfig,
-    ShearConfig, SimConfig, TimeConfig,
+    ServoConfig, ShearConfig, SimConfig, TimeConfig,
 };
 
 /// Normal damping constant γ used by all presets [-]: the engine's default (see
@@ -37,6 +37,16 @@ pub const DEFAULT_DAMPING: f64 = crate::contact::params::DEFAULT_DAMPING;
 /// Tangential stiffness k_T as a fraction of Y used by all presets [-]: the engine's default
 /// ([`crate::contact::params::DEFAULT_TANGENTIAL_STIFFNESS_RATIO`] = 1/6; not in the paper).
 pub const DEFAULT_KT_OVER_Y: f64 = crate::contact::params::DEFAULT_TANGENTIAL_STIFFNESS_RATIO;
+
+/// γ during deposition used by all presets [-] (ζ ≈ 0.15–0.4 by the engine's estimate
+/// ζ = (γ/2)·√(w/l)): grains falling ~0.3 m hit the pile at ~2 m/s and, at the material's
+/// γ = 0.3, bounce up to a pile height above it for a simulated second.
+pub const DEPOSIT_DAMPING: f64 = 1.0;
+
+/// Servo relaxation α used by all presets [-]. The engine's default 0.05 corrects the
+/// pressure error in ~20 steps, faster than a pressure wave crosses the packing; 0.01 is
+/// gentler and still settles P0 within a few hundred steps.
+pub const SERVO_RELAXATION: f64 = 0.01;
 
 /// A named starting point for a config.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -95,7 +105,8 @@ fn paper() -> SimConfig {
         time: TimeConfig { dt: 2e-6 },
         deposit: DepositConfig {
             gravity: 9.81,
-            kinetic_energy_per_grain: 1e-9,
+            damping: DEPOSIT_DAMPING,
+            kinetic_energy_per_grain: 1e-6,
             max_steps: 3_000_000,
         },
         isotropic: IsotropicConfig {
@@ -107,6 +118,7 @@ fn paper() -> SimConfig {
             relax_max_steps: 2_000_000,
         },
         shear: ShearConfig { top_velocity: 0.01, strain_max: 0.16, max_steps: 6_000_000 },
+        servo: ServoConfig { relaxation: SERVO_RELAXATION, compress_max_velocity: 0.01, shear_max_velocity: 0.1, integral_time: 0.005 },
         recording: RecordingConfig {
             frame_strain_step: 1e-3,
             stats_interval: 1e-3,
@@ -124,7 +136,8 @@ fn quick() -> SimConfig {
         time: TimeConfig { dt: 4e-6 },
         deposit: DepositConfig {
             gravity: 9.81,
-            kinetic_energy_per_grain: 1e-9,
+            damping: DEPOSIT_DAMPING,
+            kinetic_energy_per_grain: 1e-6,
             max_steps: 1_000_000,
         },
         isotropic: IsotropicConfig {
@@ -136,6 +149,7 @@ fn quick() -> SimConfig {
             relax_max_steps: 1_000_000,
         },
         shear: ShearConfig { top_velocity: 0.05, strain_max: 0.16, max_steps: 1_000_000 },
+        servo: ServoConfig { relaxation: SERVO_RELAXATION, compress_max_velocity: 0.02, shear_max_velocity: 0.5, integral_time: 0.005 },
         recording: RecordingConfig {
             frame_strain_step: 1e-3,
             stats_interval: 1e-3,
@@ -148,12 +162,13 @@ fn tiny() -> SimConfig {
     SimConfig {
         seed: 1,
         grains: grains(80),
-        material: material(1e7),
-        domain: DomainConfig { half_width: 0.03, height: 0.18 },
-        time: TimeConfig { dt: 1e-5 },
+        material: material(5e7),
+        domain: DomainConfig { half_width: 0.04, height: 0.13 },
+        time: TimeConfig { dt: 6e-6 },
         deposit: DepositConfig {
             gravity: 9.81,
-            kinetic_energy_per_grain: 1e-9,
+            damping: DEPOSIT_DAMPING,
+            kinetic_energy_per_grain: 1e-6,
             max_steps: 300_000,
         },
         isotropic: IsotropicConfig {
@@ -164,7 +179,8 @@ fn tiny() -> SimConfig {
             compress_max_steps: 300_000,
             relax_max_steps: 300_000,
         },
-        shear: ShearConfig { top_velocity: 0.02, strain_max: 0.16, max_steps: 300_000 },
+        shear: ShearConfig { top_velocity: 0.01, strain_max: 0.16, max_steps: 300_000 },
+        servo: ServoConfig { relaxation: SERVO_RELAXATION, compress_max_velocity: 0.02, shear_max_velocity: 0.3, integral_time: 0.005 },
         recording: RecordingConfig {
             frame_strain_step: 1e-3,
             stats_interval: 1e-3,

@@ -144,6 +144,7 @@ pub fn validate(cfg: &SimConfig) -> Result<(), InvalidConfig> {
 
     let p = &cfg.deposit;
     c.open_closed("deposit.gravity", p.gravity, 0.0, 1e3, "m/s²");
+    c.closed("deposit.damping", p.damping, 0.0, 100.0, "(γ during deposition)");
     c.open_closed("deposit.kinetic_energy_per_grain", p.kinetic_energy_per_grain, 0.0, 1e3, "J");
     c.at_least("deposit.max_steps", p.max_steps, 1, "steps");
 
@@ -161,6 +162,16 @@ pub fn validate(cfg: &SimConfig) -> Result<(), InvalidConfig> {
     c.open_closed("shear.top_velocity", s.top_velocity, 0.0, 100.0, "m/s (downwards)");
     c.open_closed("shear.strain_max", s.strain_max, 0.0, 0.9, "(ε)");
     c.at_least("shear.max_steps", s.max_steps, 1, "steps");
+
+    let v = &cfg.servo;
+    c.open_closed("servo.relaxation", v.relaxation, 0.0, 1.0, "(α)");
+    c.open_closed("servo.compress_max_velocity", v.compress_max_velocity, 0.0, 100.0, "m/s");
+    if !(v.shear_max_velocity >= s.top_velocity && v.shear_max_velocity <= 100.0) {
+        c.fail("servo.shear_max_velocity", v.shear_max_velocity, format!("[shear.top_velocity = {:e}, 100] m/s", s.top_velocity));
+    }
+
+    let tau_lo = 10.0 * if dt > 0.0 && dt.is_finite() { dt } else { 0.0 };
+    c.open_closed("servo.integral_time", v.integral_time, tau_lo, 1e3, "s (at least 10 Δt)");
 
     let r = &cfg.recording;
     let emax = if s.strain_max > 0.0 && s.strain_max <= 0.9 { s.strain_max } else { 0.9 };
@@ -210,6 +221,7 @@ mod tests {
         rejects("time.dt", |c| c.time.dt = 0.0);
         rejects("time.dt", |c| c.time.dt = 1e-3);
         rejects("deposit.gravity", |c| c.deposit.gravity = 0.0);
+        rejects("deposit.damping", |c| c.deposit.damping = -1.0);
         rejects("deposit.kinetic_energy_per_grain", |c| c.deposit.kinetic_energy_per_grain = 0.0);
         rejects("deposit.max_steps", |c| c.deposit.max_steps = 0);
         rejects("isotropic.pressure", |c| c.isotropic.pressure = -2e4);
@@ -221,6 +233,10 @@ mod tests {
         rejects("shear.top_velocity", |c| c.shear.top_velocity = 0.0);
         rejects("shear.strain_max", |c| c.shear.strain_max = 1.0);
         rejects("shear.max_steps", |c| c.shear.max_steps = 0);
+        rejects("servo.relaxation", |c| c.servo.relaxation = 0.0);
+        rejects("servo.compress_max_velocity", |c| c.servo.compress_max_velocity = -1.0);
+        rejects("servo.shear_max_velocity", |c| c.servo.shear_max_velocity = 0.0);
+        rejects("servo.integral_time", |c| c.servo.integral_time = 1e-9);
         rejects("recording.frame_strain_step", |c| c.recording.frame_strain_step = 0.5);
         rejects("recording.stats_interval", |c| c.recording.stats_interval = 0.0);
         rejects("recording.scene_interval", |c| c.recording.scene_interval = -1.0);

@@ -37,8 +37,8 @@ pub fn phase_specs(cfg: &SimConfig) -> Vec<PhaseSpec> {
         spec(
             Phase::Deposit,
             format!(
-                "t >= sqrt(2 height / g) and kinetic energy per grain < {:e} J (mu = 0, g = {} m/s^2)",
-                cfg.deposit.kinetic_energy_per_grain, cfg.deposit.gravity
+                "t >= sqrt(2 height / g) and kinetic energy per grain < {:e} J (mu = 0, g = {} m/s^2, gamma = {})",
+                cfg.deposit.kinetic_energy_per_grain, cfg.deposit.gravity, cfg.deposit.damping
             ),
         ),
         spec(

@@ -5,12 +5,14 @@
 //! 1. **deposit** — grains placed without overlap in the initial domain ([`generate`]), μ = 0,
 //!    gravity on, walls fixed, until E_k/N_g < `deposit.kinetic_energy_per_grain` (not before
 //!    the free-fall time √(2·height/g));
-//! 2. **compress** — gravity off; left, right and top walls `Servo{P0}` until every wall
-//!    pressure is within `isotropic.pressure_tolerance`·P0 of P0;
+//! 2. **compress** — gravity off, γ back to `material.damping`; the lid is lowered to just
+//!    above the pile; left, right and top walls `Servo{P0}` (speed ≤ `servo.compress_max_velocity`)
+//!    until every wall pressure is within `isotropic.pressure_tolerance`·P0 of P0;
 //! 3. **relax** — same walls, until over a window of `isotropic.fluctuation_window` steps every
 //!    wall pressure fluctuates by at most `isotropic.fluctuation_tolerance`·P0;
-//! 4. **shear** — μ on, top wall `Velocity(−v_y)`, side walls `Servo{P0}` until
-//!    ε = (h0 − h)/h0 ≥ ε_max;
+//! 4. **shear** — μ on, top wall `Velocity(−v_y)`, side walls `Servo{T}` until
+//!    ε = (h0 − h)/h0 ≥ ε_max, with the servo targets T integrated so the measured side-wall
+//!    pressure stays at P0 ([`servo`]);
 //! 5. **done** — a last `/walls` + `/stats` sample with phase DONE.
 //!
 //! Recording: analysis frames (`/particles`, `/contacts`, `/walls` with one frame index) at
@@ -24,6 +26,7 @@ pub mod messages;
 pub mod phases;
 pub mod progress;
 pub mod runner;
+pub mod servo;
 pub mod sink;
 
 pub use progress::{Observer, ProgressBar, Silent, Snapshot};
@@ -33,15 +36,15 @@ pub use sink::{McapSink, MemorySink, RecordSink};
 use crate::config::SimConfig;
 use crate::world::{BoxWalls, MaterialParams, WorldConfig};
 
-/// The engine configuration of the start of a run: deposition settings (μ = 0, gravity on)
-/// in the initial domain.
+/// The engine configuration of the start of a run: deposition settings (μ = 0, gravity on,
+/// γ = `deposit.damping`) in the initial domain.
 pub fn world_config(cfg: &SimConfig, threads: usize) -> WorldConfig {
     let m = &cfg.material;
     WorldConfig {
         params: MaterialParams {
             youngs_modulus: m.youngs_modulus,
             density: m.density,
-            damping: m.damping,
+            damping: cfg.deposit.damping,
             tangential_stiffness: m.tangential_stiffness,
             friction: 0.0,
         },

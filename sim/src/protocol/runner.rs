@@ -13,10 +13,11 @@ use quadron::model::{Frame, Phase, Wall};
 use super::messages::{fill_frame, run_message, stats_message, walls_message, StrainRef};
 use super::phases::{all_within, deposit_done, deposit_min_time, pressures, RelaxWindow};
 use super::progress::{phase_name, Observer, Snapshot};
+use super::servo::SideWallHold;
 use super::sink::RecordSink;
 use super::{generate::generate_grains, world_config};
 use crate::config::SimConfig;
-use crate::world::{SimError, WallControl, World};
+use crate::world::{ServoParams, SimError, WallControl, World};
 
 /// Steps between progress updates.
 const PROGRESS_EVERY: u64 = 200;
@@ -145,6 +146,11 @@ impl Protocol<'_> {
         // highest circumcircle), then left, right and top walls servo to P0.
         let p0 = cfg.isotropic.pressure;
         self.world.set_gravity(0.0);
+        self.world.set_damping(cfg.material.damping);
+        self.world.set_servo_params(ServoParams {
+            relaxation: cfg.servo.relaxation,
+            max_velocity: cfg.servo.compress_max_velocity,
+        });
         let lid = pile_top(&self.world) + LID_GAP * cfg.grains.radius_small;
         if lid < self.world.wall_position(Wall::Top) {
             self.world.set_wall_position(Wall::Top, lid);
@@ -168,11 +174,17 @@ impl Protocol<'_> {
         let h0 = StrainRef::height(&self.world);
         self.strain = StrainRef { h0: Some(h0) };
         self.world.set_friction(cfg.material.friction);
+        self.world.set_servo_params(ServoParams {
+            relaxation: cfg.servo.relaxation,
+            max_velocity: cfg.servo.shear_max_velocity,
+        });
         self.world.set_wall_control(Wall::Top, WallControl::Velocity(-cfg.shear.top_velocity));
+        let mut hold = SideWallHold::new(&mut self.world, p0, cfg.servo.integral_time);
         let de = cfg.recording.frame_strain_step;
         let emax = cfg.shear.strain_max;
         let mut next_k: u64 = 1;
         let shear_steps = self.steps(Phase::Shear, cfg.shear.max_steps, "shear.max_steps", |p, _| {
+            hold.update(&mut p.world);
             let eps = p.strain.strain(&p.world);
             // Same tolerance as the frame thresholds, so the last frame (k·Δε = ε_max) ends it.
             let done = eps >= emax - 1e-12;
