@@ -1,1 +1,21 @@
-fn main() {}
+//! `cells` — the cell analysis CLI. Data on stdout, logs on stderr; exit code 1 on error.
+
+use clap::Parser;
+use quadron_analysis::cli::{Cli, Command};
+use quadron_analysis::commands;
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let r = match &cli.command {
+        Command::Analyze(a) => commands::analyze::run(a),
+        Command::Info(a) => commands::info::run(a),
+        Command::Bench(a) => commands::bench::run(a),
+    };
+    match r {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("cells: error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,319 @@
+//! Step 4 — cells: the faces of the planar contact network.
+//!
+//! Every half-edge of [`Network`] lies on exactly one face; following
+//! [`Network::next_in_face`] from an unvisited half-edge traces one *boundary walk*. A walk's
+//! polygon has as vertices the points of its half-edges (contact points, and box corners for
+//! corner edges), in order; between two consecutive half-edges u→v→w the walk passes grain v,
+//! which lies between the contact points of u–v and v–w.
+//!
+//! Classification of walks:
+//! * **wall cell** — the walk visits a wall and a grain (the region between grains and a wall);
+//!   excluded from the statistics, but its quadrons count towards the grains' areas A_p;
+//! * **outer** — the walk visits only walls (outside of the wall ring), or only grains with a
+//!   polygon of non-positive signed area (the outer boundary of a grain cluster not touching a
+//!   wall; interior faces are traced counter-clockwise, outer boundaries clockwise); excluded;
+//! * **interior cell** — everything else: a cell of order k = number of grains around it
+//!   (= number of contacts on its boundary walk). A cell whose walk passes a grain twice or whose
+//!   polygon intersects itself is flagged [`NON_SIMPLE`] (and kept, flagged, in the tables).
+//!
+//! ## Euler's relation
+//! For a planar graph each connected component satisfies V − E + W = 2 with W its boundary
+//! walks (faces, counting its outer face), so over the network V − E + W = 2C, counting only
+//! vertices with at least one edge ([`EulerCounts::holds`]). A failure means the contact
+//! network is not planar with the given rotation (e.g. crossing contact paths).
+//!
+//! ## ⟨k⟩ and z
+//! Let G be the grain–grain graph of the kept grains: N grains, E contacts, C components
+//! (isolated grains included). Its interior faces are exactly the interior cells, so with Euler,
+//! F_in = E − N + C, and as each edge has two sides, Σ_in k = 2E − L, L the number of grain–grain
+//! half-edges on excluded faces (boundary length). With z = 2E/N:
+//!
+//! ⟨k⟩ = (2E − L)/(E − N + C) = [2z/(z − 2)] · (1 − L/(zN)) / (1 + 2C/((z − 2)N)),
+//!
+//! which tends to the bulk value 2z/(z − 2) as the boundary terms L/N ∼ N^(−1/2) and C/N vanish.
+//! [`KRelation`] holds both sides.
+
+use crate::network::{Network, CORNER};
+
+/// Cell flag: the boundary walk passes a grain twice or the polygon intersects itself.
+pub const NON_SIMPLE: u16 = 1;
+/// Cell flag: a grain of the cell appears more than once on its boundary walk.
+pub const REPEATED_GRAIN: u16 = 2;
+/// Cell flag: the ellipse fit fell back to the second-moment ellipse (see [`crate::ellipse`]).
+pub const ELLIPSE_FALLBACK: u16 = 4;
+/// Cell flag: no ellipse could be fitted (k < 4 or degenerate points); α, θc are NaN.
+pub const NO_ELLIPSE: u16 = 8;
+/// Cell flag: σ2 ≤ 0 (a principal stress is tensile or zero), σ1/σ2 not meaningful.
+pub const TENSILE: u16 = 16;
+/// Cell flag: a grain of the cell borders an outer face, so its A_p lacks that quadron.
+pub const INCOMPLETE_AREA: u16 = 32;
+
+/// Kind of a boundary walk.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FaceKind {
+    Interior,
+    Wall,
+    Outer,
+}
+
+/// All boundary walks of a network.
+#[derive(Clone, Debug, Default)]
+pub struct Faces {
+    /// Walk w is `he[off[w]..off[w+1]]`.
+    pub off: Vec<u32>,
+    pub he: Vec<u32>,
+    pub kind: Vec<FaceKind>,
+    /// Number of grain visits k on the walk (the order, for interior cells).
+    pub order: Vec<u32>,
+    /// Signed (counter-clockwise positive) area of the walk's polygon [m²].
+    pub signed_area: Vec<f64>,
+    /// Flags ([`NON_SIMPLE`], [`REPEATED_GRAIN`]).
+    pub flags: Vec<u16>,
+    /// Walk of each half-edge.
+    pub face_of: Vec<u32>,
+}
+
+/// Counts for Euler's relation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EulerCounts {
+    pub vertices: usize,
+    pub edges: usize,
+    pub walks: usize,
+    pub components: usize,
+    pub interior: usize,
+    pub wall: usize,
+    pub outer: usize,
+}
+
+impl EulerCounts {
+    /// V − E + W = 2C.
+    pub fn holds(&self) -> bool {
+        self.vertices as i64 - self.edges as i64 + self.walks as i64 == 2 * self.components as i64
+    }
+}
+
+impl Faces {
+    /// Trace and classify all faces of the network.
+    pub fn trace(net: &Network) -> Faces {
+        let h = net.half_edges();
+        let mut face_of = vec![u32::MAX; h];
+        let mut off = Vec::with_capacity(h / 3 + 8);
+        let mut he = Vec::with_capacity(h);
+        let mut kind = Vec::with_capacity(h / 3 + 8);
+        let mut order = Vec::with_capacity(h / 3 + 8);
+        let mut signed_area = Vec::with_capacity(h / 3 + 8);
+        let mut flags = Vec::with_capacity(h / 3 + 8);
+        off.push(0u32);
+        for start in 0..h {
+            if face_of[start] != u32::MAX {
+                continue;
+            }
+            let w = kind.len() as u32;
+            let first = he.len();
+            let mut e = start;
+            let mut walls = 0usize;
+            let mut grains = 0u32;
+            let mut a2 = 0.0;
+            let (x0, y0) = (net.px[start], net.py[start]);
+            loop {
+                face_of[e] = w;
+                he.push(e as u32);
+                if net.is_wall(net.from[e]) {
+                    walls += 1;
+                } else {
+                    grains += 1;
+                }
+                let nx = net.next_in_face(e);
+                // shoelace relative to the first point (better conditioning)
+                a2 += (net.px[e] - x0) * (net.py[nx] - y0) - (net.px[nx] - x0) * (net.py[e] - y0);
+                e = nx;
+                if e == start {
+                    break;
+                }
+            }
+            let k = if walls > 0 {
+                if grains > 0 { FaceKind::Wall } else { FaceKind::Outer }
+            } else if a2 > 0.0 {
+                FaceKind::Interior
+            } else {
+                FaceKind::Outer
+            };
+            let mut fl = 0u16;
+            if k == FaceKind::Interior {
+                fl = simplicity_flags(net, &he[first..]);
+            }
+            kind.push(k);
+            order.push(grains);
+            signed_area.push(0.5 * a2);
+            flags.push(fl);
+            off.push(he.len() as u32);
+        }
+        Faces { off, he, kind, order, signed_area, flags, face_of }
+    }
+
+    /// Number of walks.
+    pub fn len(&self) -> usize {
+        self.kind.len()
+    }
+
+    /// True if there is no walk.
+    pub fn is_empty(&self) -> bool {
+        self.kind.is_empty()
+    }
+
+    /// Half-edges of walk w.
+    pub fn walk(&self, w: usize) -> &[u32] {
+        &self.he[self.off[w] as usize..self.off[w + 1] as usize]
+    }
+
+    /// Euler counts of the network these faces were traced on.
+    pub fn euler(&self, net: &Network) -> EulerCounts {
+        let vertices = (0..net.vertices()).filter(|&u| !net.out(u).is_empty()).count();
+        let count = |k: FaceKind| self.kind.iter().filter(|&&x| x == k).count();
+        EulerCounts {
+            vertices,
+            edges: net.half_edges() / 2,
+            walks: self.len(),
+            components: net.components(),
+            interior: count(FaceKind::Interior),
+            wall: count(FaceKind::Wall),
+            outer: count(FaceKind::Outer),
+        }
+    }
+
+    /// Both sides of the ⟨k⟩ relation (module docs) over the kept grains `active`.
+    pub fn k_relation(&self, net: &Network, active: &[bool]) -> KRelation {
+        let n = net.n;
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        fn find(p: &mut [u32], mut x: u32) -> u32 {
+            while p[x as usize] != x {
+                let g = p[p[x as usize] as usize];
+                p[x as usize] = g;
+                x = g;
+            }
+            x
+        }
+        let mut e_gg = 0usize;
+        let mut boundary = 0usize;
+        for e in 0..net.half_edges() {
+            let (a, b) = (net.from[e], net.to[e]);
+            if net.is_wall(a) || net.is_wall(b) || net.contact[e] == CORNER {
+                continue;
+            }
+            if a < b {
+                e_gg += 1;
+                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+                if ra != rb {
+                    parent[ra as usize] = rb;
+                }
+            }
+            if self.kind[self.face_of[e] as usize] != FaceKind::Interior {
+                boundary += 1;
+            }
+        }
+        let grains = active.iter().filter(|&&a| a).count();
+        let components = (0..n).filter(|&g| active[g] && find(&mut parent, g as u32) == g as u32).count();
+        let (mut cells, mut sum_k) = (0usize, 0usize);
+        for w in 0..self.len() {
+            if self.kind[w] == FaceKind::Interior {
+                cells += 1;
+                sum_k += self.order[w] as usize;
+            }
+        }
+        KRelation { grains, contacts: e_gg, components, boundary, cells, sum_k }
+    }
+}
+
+/// Counts entering the ⟨k⟩–z relation (module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct KRelation {
+    /// N, E, C of the grain–grain graph, L the boundary half-edges.
+    pub grains: usize,
+    pub contacts: usize,
+    pub components: usize,
+    pub boundary: usize,
+    /// Number of interior cells and Σ k over them.
+    pub cells: usize,
+    pub sum_k: usize,
+}
+
+impl KRelation {
+    /// Grain–grain coordination number z = 2E/N.
+    pub fn z(&self) -> f64 {
+        2.0 * self.contacts as f64 / self.grains as f64
+    }
+    /// Measured ⟨k⟩ over interior cells.
+    pub fn mean_k(&self) -> f64 {
+        self.sum_k as f64 / self.cells as f64
+    }
+    /// Bulk prediction 2z/(z − 2).
+    pub fn bulk(&self) -> f64 {
+        let z = self.z();
+        2.0 * z / (z - 2.0)
+    }
+    /// Prediction with the boundary terms: 2z/(z−2) · (1 − L/(zN)) / (1 + 2C/((z−2)N)).
+    pub fn predicted(&self) -> f64 {
+        let (z, n) = (self.z(), self.grains as f64);
+        self.bulk() * (1.0 - self.boundary as f64 / (z * n)) / (1.0 + 2.0 * self.components as f64 / ((z - 2.0) * n))
+    }
+    /// The integer identities behind it: F_in = E − N + C and Σk = 2E − L.
+    pub fn exact(&self) -> bool {
+        self.cells as i64 == self.contacts as i64 - self.grains as i64 + self.components as i64
+            && self.sum_k as i64 == 2 * self.contacts as i64 - self.boundary as i64
+    }
+}
+
+fn simplicity_flags(net: &Network, walk: &[u32]) -> u16 {
+    let k = walk.len();
+    let mut fl = 0;
+    for a in 0..k {
+        for b in a + 1..k {
+            if net.from[walk[a] as usize] == net.from[walk[b] as usize] {
+                fl |= REPEATED_GRAIN | NON_SIMPLE;
+            }
+        }
+    }
+    if k >= 4 && fl == 0 {
+        let p = |i: usize| {
+            let e = walk[i % k] as usize;
+            [net.px[e], net.py[e]]
+        };
+        'outer: for a in 0..k {
+            for b in a + 2..k {
+                if a == 0 && b == k - 1 {
+                    continue;
+                }
+                if segments_cross(p(a), p(a + 1), p(b), p(b + 1)) {
+                    fl |= NON_SIMPLE;
+                    break 'outer;
+                }
+            }
+        }
+    }
+    fl
+}
+
+/// True if segments ab and cd intersect (touching counts).
+pub fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+    let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
+        return true;
+    }
+    let on = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
+        r[0] >= p[0].min(q[0]) && r[0] <= p[0].max(q[0]) && r[1] >= p[1].min(q[1]) && r[1] <= p[1].max(q[1])
+    };
+    (d1 == 0.0 && on(c, d, a)) || (d2 == 0.0 && on(c, d, b)) || (d3 == 0.0 && on(a, b, c)) || (d4 == 0.0 && on(a, b, d))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crossing_segments() {
+        assert!(segments_cross([0.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]));
+        assert!(!segments_cross([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]));
+        assert!(segments_cross([0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]));
+    }
+}

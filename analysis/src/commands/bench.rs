@@ -1,0 +1,155 @@
+//! `cells bench`: end-to-end throughput (decode → rattlers → cells → quadrons → stresses →
+//! ellipses → Parquet) on a synthetic disordered packing, in contacts per second, with the split
+//! by stage.
+//!
+//! It builds a few distinct packings ([`crate::bench::jittered_lattice`], or discs from
+//! `--packing FILE`), writes `--frames` frames of them to an MCAP through the root crate's
+//! `RecordWriter` (zstd, as `sim` records; not timed), then times `cells analyze` on that file
+//! (wall clock, all worker threads). Stage times are CPU time summed over threads.
+
+use std::time::Instant;
+
+use anyhow::Context;
+use quadron::model::Frame;
+use quadron::record::{RecordWriter, WriteOptions};
+
+use crate::bench::{from_discs, jittered_lattice, parse_discs};
+use crate::cli::BenchArgs;
+use crate::commands::analyze::{analyze_files, RunConfig};
+use crate::frame_analysis::StageTimes;
+
+/// Distinct packings cycled through the frames.
+const VARIANTS: u64 = 8;
+
+/// Result of a benchmark run.
+#[derive(Debug, serde::Serialize)]
+pub struct BenchResult {
+    pub threads: usize,
+    pub frames: u64,
+    pub grains_per_frame: f64,
+    pub contacts_per_frame: f64,
+    pub cells_per_frame: f64,
+    pub wall_seconds: f64,
+    pub contacts_per_second: f64,
+    /// (stage, CPU ns per contact, share of CPU time).
+    pub stages: Vec<(String, f64, f64)>,
+    pub mcap_bytes: u64,
+}
+
+fn frames_for(args: &BenchArgs) -> anyhow::Result<Vec<Frame>> {
+    let mut out = Vec::new();
+    match &args.packing {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+            let discs = parse_discs(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+            let rmax = discs.iter().fold(0.0f64, |a, d| a.max(d.2));
+            let (mut l, mut r, mut b, mut t) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+            for d in &discs {
+                l = l.min(d.0 - d.2);
+                r = r.max(d.0 + d.2);
+                b = b.min(d.1 - d.2);
+                t = t.max(d.1 + d.2);
+            }
+            let e = 1e-3 * rmax;
+            // grow each disc by a small factor so a settled pile of polygons is a contact network
+            for v in 0..VARIANTS {
+                let grow = 1.0 + 0.004 + 0.001 * v as f64;
+                let g: Vec<_> = discs.iter().map(|d| (d.0, d.1, d.2 * grow)).collect();
+                out.push(from_discs(&g, [l + e, r - e, b + e, t - e], v));
+            }
+        }
+        None => {
+            for v in 0..VARIANTS {
+                out.push(jittered_lattice(args.grains, 2.5e-3, 0.012, 0.03, v + 1));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Entry point of `cells bench`.
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    let dir = match &args.dir {
+        Some(d) => d.clone(),
+        None => std::env::temp_dir().join(format!("cells-bench-{}", std::process::id())),
+    };
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let variants = frames_for(args)?;
+    let mcap = dir.join("bench.mcap");
+    {
+        let mut w = RecordWriter::create(&mcap, WriteOptions { overwrite: true, ..Default::default() })
+            .with_context(|| format!("cannot create {}", mcap.display()))?;
+        let run = quadron::Run {
+            schema_version: quadron::SCHEMA_VERSION,
+            writer: "cells bench".into(),
+            sides: 64,
+            particle_count: variants[0].grain_count() as u32,
+            friction: 0.5,
+            ..Default::default()
+        };
+        w.write_run(&run)?;
+        for k in 0..args.frames {
+            let mut f = variants[k % variants.len()].clone();
+            let t = 1e-3 * k as f64;
+            f.particles.frame = k as u64;
+            f.contacts.frame = k as u64;
+            f.walls.frame = k as i64;
+            f.particles.time = t;
+            f.contacts.time = t;
+            f.walls.time = t;
+            f.walls.strain = 0.1;
+            w.write_frame(&f)?;
+        }
+        w.finish()?;
+    }
+    let mcap_bytes = std::fs::metadata(&mcap).map(|m| m.len()).unwrap_or(0);
+    let threads = args.analysis.threads.unwrap_or(0);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let cfg = RunConfig {
+        options: args.analysis.options(),
+        every: 1,
+        window: [0.08, 0.16],
+        with_grains: true,
+        batch_per_worker: 2,
+        scene: None,
+    };
+    let out = dir.join("tables");
+    let t0 = Instant::now();
+    let (summary, outcomes) = pool.install(|| analyze_files(&[mcap.clone()], &out, &cfg, false))?;
+    let wall = t0.elapsed().as_secs_f64();
+    let o = outcomes.into_iter().next().flatten().context("the benchmark run failed")?;
+    let s = &summary.runs[0];
+    let mut times = StageTimes::default();
+    times.add(&o.times);
+    let total: u64 = times.stages().iter().map(|x| x.1).sum();
+    let c = o.contacts as f64;
+    let cells: u64 = s.cells_in_window;
+    let r = BenchResult {
+        threads: pool.current_num_threads(),
+        frames: o.frames,
+        grains_per_frame: variants.iter().map(|f| f.grain_count()).sum::<usize>() as f64 / variants.len() as f64,
+        contacts_per_frame: c / o.frames as f64,
+        cells_per_frame: cells as f64 / o.frames as f64,
+        wall_seconds: wall,
+        contacts_per_second: c / wall,
+        stages: times.stages().iter().map(|&(n, t)| (n.to_string(), t as f64 / c, t as f64 / total as f64)).collect(),
+        mcap_bytes,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        println!(
+            "cells bench: {} frames x {:.0} grains, {:.0} contacts/frame, {:.0} cells/frame, {} thread(s)",
+            r.frames, r.grains_per_frame, r.contacts_per_frame, r.cells_per_frame, r.threads
+        );
+        println!("end to end: {:.3} s wall, {:.2} M contacts/s (MCAP {:.1} MB)", r.wall_seconds, r.contacts_per_second / 1e6, mcap_bytes as f64 / 1e6);
+        println!("{:<10} {:>12} {:>8}", "stage", "CPU ns/contact", "share");
+        for (n, ns, sh) in &r.stages {
+            println!("{:<10} {:>12.1} {:>7.1}%", n, ns, 100.0 * sh);
+        }
+    }
+    if args.dir.is_none() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    Ok(())
+}

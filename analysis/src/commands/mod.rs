@@ -1,0 +1,5 @@
+//! Subcommands of `cells`: one file each, `run(args)`.
+
+pub mod analyze;
+pub mod bench;
+pub mod info;

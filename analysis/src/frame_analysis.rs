@@ -1,0 +1,374 @@
+//! Step 9 — one frame through the whole pipeline, into column outputs.
+//!
+//! [`analyze_frame`] runs load → rattlers → network → cells → quadrons → stresses → ellipses →
+//! orientations and returns a [`FrameResult`]: one [`FrameRow`], the per-cell columns
+//! ([`CellColumns`], interior cells only) and the per-grain columns ([`GrainColumns`]).
+//! [`StageTimes`] accumulates the time per stage (for `cells bench`).
+
+use std::time::Instant;
+
+use quadron::model::Frame;
+
+use crate::cells::{Faces, FaceKind, KRelation, EulerCounts, INCOMPLETE_AREA, NON_SIMPLE, TENSILE};
+use crate::ellipse;
+use crate::load::FrameView;
+use crate::network::Network;
+use crate::orientation::orientation;
+use crate::quadrons::{quadrons, CellCentroid, GrainPoint};
+use crate::rattlers::{find_rattlers, RattlerOptions};
+use crate::stress::{grain_moments, principal, stress_identity, sym_over, CellWeight};
+use crate::Result;
+
+/// Largest separately counted cell order; orders ≥ this go to the "12+" bin.
+pub const K_MAX: usize = 12;
+/// Number of P(k) bins: k = 3, …, 11, and 12+.
+pub const K_BINS: usize = K_MAX - 2;
+
+/// Analysis options (all documented defaults follow the paper).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Options {
+    /// Rattler threshold (min contacts, default 2).
+    pub rattlers: RattlerOptions,
+    pub grain_point: GrainPoint,
+    pub centroid: CellCentroid,
+    pub weight: CellWeight,
+}
+
+/// Wall-clock time per stage [ns], accumulated over frames.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageTimes {
+    pub decode: u64,
+    pub rattlers: u64,
+    pub network: u64,
+    pub cells: u64,
+    pub quadrons: u64,
+    pub stress: u64,
+    pub ellipse: u64,
+    pub tables: u64,
+}
+
+impl StageTimes {
+    /// Add another accumulator.
+    pub fn add(&mut self, o: &StageTimes) {
+        self.decode += o.decode;
+        self.rattlers += o.rattlers;
+        self.network += o.network;
+        self.cells += o.cells;
+        self.quadrons += o.quadrons;
+        self.stress += o.stress;
+        self.ellipse += o.ellipse;
+        self.tables += o.tables;
+    }
+    /// (name, ns) pairs in pipeline order.
+    pub fn stages(&self) -> [(&'static str, u64); 8] {
+        [
+            ("decode", self.decode),
+            ("rattlers", self.rattlers),
+            ("network", self.network),
+            ("cells", self.cells),
+            ("quadrons", self.quadrons),
+            ("stress", self.stress),
+            ("ellipse", self.ellipse),
+            ("tables", self.tables),
+        ]
+    }
+}
+
+/// One row of `frames.parquet` (see [`crate::tables`] for the column docs).
+#[derive(Clone, Debug, Default)]
+pub struct FrameRow {
+    pub frame: u64,
+    pub time: f64,
+    pub phase: i32,
+    pub strain: f64,
+    pub walls: [f64; 4],
+    pub pressures: [f64; 4],
+    pub grains: u32,
+    pub rattlers: u32,
+    pub rattler_fraction: f64,
+    pub contacts_gg: u32,
+    pub contacts_wall: u32,
+    pub z: f64,
+    pub z_gg: f64,
+    pub cells: u32,
+    pub wall_cells: u32,
+    pub outer_faces: u32,
+    pub non_simple: u32,
+    pub k_counts: [u32; K_BINS],
+    pub mean_k: f64,
+    pub k_bulk: f64,
+    pub k_predicted: f64,
+    pub euler: EulerCounts,
+    pub euler_ok: bool,
+    pub k_relation: KRelation,
+    pub identity_residual: f64,
+    pub mean_stress: [f64; 3],
+    pub boundary_stress: [f64; 3],
+    pub area_total: f64,
+    pub box_area: f64,
+}
+
+/// Per-cell columns (interior cells).
+#[derive(Clone, Debug, Default)]
+pub struct CellColumns {
+    pub k: Vec<u32>,
+    pub area: Vec<f64>,
+    pub polygon_area: Vec<f64>,
+    pub cx: Vec<f64>,
+    pub cy: Vec<f64>,
+    pub sxx: Vec<f64>,
+    pub sxy: Vec<f64>,
+    pub syy: Vec<f64>,
+    pub s1: Vec<f64>,
+    pub s2: Vec<f64>,
+    pub p: Vec<f64>,
+    pub h: Vec<f64>,
+    pub ratio: Vec<f64>,
+    pub theta_s: Vec<f64>,
+    pub alpha: Vec<f64>,
+    pub theta_c: Vec<f64>,
+    pub ell_a: Vec<f64>,
+    pub ell_b: Vec<f64>,
+    pub dtheta: Vec<f64>,
+    pub tau: Vec<f64>,
+    pub tau_over_p: Vec<f64>,
+    pub flags: Vec<u16>,
+    /// Polygon vertices of each cell (for the scene): `vx[voff[c]..voff[c+1]]`.
+    pub voff: Vec<u32>,
+    pub vx: Vec<f32>,
+    pub vy: Vec<f32>,
+}
+
+impl CellColumns {
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.k.len()
+    }
+    /// True if there is no cell.
+    pub fn is_empty(&self) -> bool {
+        self.k.is_empty()
+    }
+}
+
+/// Per-grain columns.
+#[derive(Clone, Debug, Default)]
+pub struct GrainColumns {
+    pub id: Vec<u32>,
+    pub rattler: Vec<bool>,
+    pub contacts: Vec<u32>,
+    pub touches_outer: Vec<bool>,
+    pub a_p: Vec<f64>,
+    pub sxx: Vec<f64>,
+    pub sxy: Vec<f64>,
+    pub syy: Vec<f64>,
+}
+
+/// Everything one frame yields.
+#[derive(Clone, Debug, Default)]
+pub struct FrameResult {
+    pub row: FrameRow,
+    pub cells: CellColumns,
+    pub grains: GrainColumns,
+    /// Human-readable problems of this frame (e.g. no cells).
+    pub warnings: Vec<String>,
+}
+
+#[inline]
+fn lap(t: &mut Instant) -> u64 {
+    let now = Instant::now();
+    let d = now.duration_since(*t).as_nanos() as u64;
+    *t = now;
+    d
+}
+
+/// Analyse one frame.
+pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> Result<FrameResult> {
+    let mut t = Instant::now();
+    let v = FrameView::new(frame)?;
+    let n = v.n;
+    let rat = find_rattlers(n, &v.ci, &v.cj, opts.rattlers);
+    times.rattlers += lap(&mut t);
+    let net = Network::build(&v, &rat.active_contact);
+    times.network += lap(&mut t);
+    let faces = Faces::trace(&net);
+    times.cells += lap(&mut t);
+    let q = quadrons(&net, &faces, (v.x, v.y), opts.grain_point, opts.centroid);
+    times.quadrons += lap(&mut t);
+
+    // grain stresses
+    let m = grain_moments(&v, &rat.active_contact);
+    let mut gsig = vec![[f64::NAN; 3]; n];
+    let mut sum_m = [0.0f64; 4];
+    let mut sum_ap = 0.0;
+    for g in 0..n {
+        if rat.active_grain[g] {
+            for a in 0..4 {
+                sum_m[a] += m[g][a];
+            }
+            sum_ap += q.a_p[g];
+            if q.a_p[g] > 0.0 {
+                gsig[g] = sym_over(&m[g], q.a_p[g]);
+            }
+        }
+    }
+    // cell stresses
+    let mut cells = CellColumns::default();
+    let mut k_counts = [0u32; K_BINS];
+    let mut non_simple = 0u32;
+    let mut vx: Vec<f64> = Vec::with_capacity(16);
+    let mut vy: Vec<f64> = Vec::with_capacity(16);
+    let mut stress_rows: Vec<(usize, [f64; 3])> = Vec::with_capacity(faces.len());
+    cells.voff.push(0);
+    for w in 0..faces.len() {
+        if faces.kind[w] != FaceKind::Interior {
+            continue;
+        }
+        let walk = faces.walk(w);
+        let base = faces.off[w] as usize;
+        let (mut ws, mut s) = (0.0, [0.0f64; 3]);
+        let mut area = 0.0;
+        let mut flags = faces.flags[w];
+        for (i, &e) in walk.iter().enumerate() {
+            let g = net.from[e as usize] as usize;
+            let apc = q.a_pc[base + i];
+            area += apc;
+            if q.touches_outer[g] {
+                flags |= INCOMPLETE_AREA;
+            }
+            let wt = match opts.weight {
+                CellWeight::Quadron => apc,
+                CellWeight::Grain => q.a_p[g],
+            };
+            ws += wt;
+            for a in 0..3 {
+                s[a] += wt * gsig[g][a];
+            }
+        }
+        let s = [s[0] / ws, s[1] / ws, s[2] / ws];
+        let k = walk.len();
+        if flags & NON_SIMPLE != 0 {
+            non_simple += 1;
+        } else {
+            k_counts[k.clamp(3, K_MAX) - 3] += 1;
+        }
+        cells.k.push(k as u32);
+        cells.area.push(area);
+        cells.polygon_area.push(faces.signed_area[w]);
+        cells.cx.push(q.cx[w]);
+        cells.cy.push(q.cy[w]);
+        cells.flags.push(flags);
+        for &e in walk {
+            cells.vx.push(net.px[e as usize] as f32);
+            cells.vy.push(net.py[e as usize] as f32);
+        }
+        cells.voff.push(cells.vx.len() as u32);
+        stress_rows.push((w, s));
+    }
+    times.stress += lap(&mut t);
+    for (c, &(w, s)) in stress_rows.iter().enumerate() {
+        let pr = principal(s);
+        vx.clear();
+        vy.clear();
+        for &e in faces.walk(w) {
+            vx.push(net.px[e as usize]);
+            vy.push(net.py[e as usize]);
+        }
+        let el = ellipse::fit(&vx, &vy, q.cx[w], q.cy[w]);
+        let o = orientation(el.theta_deg, &pr);
+        let mut flags = cells.flags[c] | el.flags;
+        if !(pr.s2 > 0.0) {
+            flags |= TENSILE;
+        }
+        cells.flags[c] = flags;
+        cells.sxx.push(s[0]);
+        cells.sxy.push(s[1]);
+        cells.syy.push(s[2]);
+        cells.s1.push(pr.s1);
+        cells.s2.push(pr.s2);
+        cells.p.push(pr.p);
+        cells.h.push(pr.h);
+        cells.ratio.push(pr.ratio);
+        cells.theta_s.push(pr.theta_deg);
+        cells.alpha.push(el.alpha);
+        cells.theta_c.push(el.theta_deg);
+        cells.ell_a.push(el.a);
+        cells.ell_b.push(el.b);
+        cells.dtheta.push(o.dtheta_deg);
+        cells.tau.push(o.tau);
+        cells.tau_over_p.push(o.tau_over_p);
+    }
+    times.ellipse += lap(&mut t);
+
+    // frame row
+    let euler = faces.euler(&net);
+    let kr = faces.k_relation(&net, &rat.active_grain);
+    let ident = stress_identity(&v, &rat.active_grain, &rat.active_contact);
+    let active = n - rat.rattlers;
+    let (mut gg, mut gw) = (0u32, 0u32);
+    for k in 0..v.m() {
+        if rat.active_contact[k] {
+            if v.is_wall_contact(k) { gw += 1 } else { gg += 1 }
+        }
+    }
+    let [l, r, b, tp] = v.bounds;
+    let box_area = (r - l) * (tp - b);
+    let area_total = sum_ap + q.wall_area;
+    let wl = &frame.walls;
+    let mut warnings = Vec::new();
+    if cells.is_empty() {
+        warnings.push(format!(
+            "frame {} (t = {} s): no interior cells ({} grains, {} rattlers, {} kept contacts): nothing to analyse in this frame",
+            frame.index(), frame.time(), n, rat.rattlers, gg + gw
+        ));
+    }
+    if !euler.holds() {
+        warnings.push(format!(
+            "frame {} (t = {} s): Euler's relation fails (V={} E={} W={} C={}): the contact network is not planar",
+            frame.index(), frame.time(), euler.vertices, euler.edges, euler.walks, euler.components
+        ));
+    }
+    let row = FrameRow {
+        frame: frame.index(),
+        time: frame.time(),
+        phase: frame.particles.phase,
+        strain: wl.strain,
+        walls: [wl.left, wl.right, wl.bottom, wl.top],
+        pressures: [wl.pressure_left, wl.pressure_right, wl.pressure_bottom, wl.pressure_top],
+        grains: n as u32,
+        rattlers: rat.rattlers as u32,
+        rattler_fraction: rat.fraction(),
+        contacts_gg: gg,
+        contacts_wall: gw,
+        z: if active > 0 { (2.0 * gg as f64 + gw as f64) / active as f64 } else { f64::NAN },
+        z_gg: if active > 0 { 2.0 * gg as f64 / active as f64 } else { f64::NAN },
+        cells: cells.len() as u32,
+        wall_cells: euler.wall as u32,
+        outer_faces: euler.outer as u32,
+        non_simple,
+        k_counts,
+        mean_k: kr.mean_k(),
+        k_bulk: kr.bulk(),
+        k_predicted: kr.predicted(),
+        euler,
+        euler_ok: euler.holds(),
+        k_relation: kr,
+        identity_residual: ident.residual(),
+        mean_stress: sym_over(&sum_m, area_total),
+        boundary_stress: sym_over(&ident.boundary, box_area),
+        area_total,
+        box_area,
+    };
+    // grains
+    let mut grains = GrainColumns {
+        id: frame.particles.id.clone(),
+        rattler: rat.active_grain.iter().map(|&a| !a).collect(),
+        contacts: rat.degree.clone(),
+        touches_outer: q.touches_outer.clone(),
+        a_p: q.a_p.clone(),
+        ..Default::default()
+    };
+    grains.sxx = gsig.iter().map(|s| s[0]).collect();
+    grains.sxy = gsig.iter().map(|s| s[1]).collect();
+    grains.syy = gsig.iter().map(|s| s[2]).collect();
+    Ok(FrameResult { row, cells, grains, warnings })
+}

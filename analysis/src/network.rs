@@ -1,0 +1,293 @@
+//! Step 3 — the planar contact network.
+//!
+//! Vertices are the grains (index 0..n) and the four walls (n + w, w = 0 bottom, 1 right, 2 top,
+//! 3 left). Every kept grain–grain or grain–wall contact is an undirected edge, stored as two
+//! half-edges; the four walls are joined in a ring by four *corner edges* (bottom–right,
+//! right–top, top–left, left–bottom) whose "contact point" is the box corner. The half-edges are
+//! in CSR form, each vertex's list ordered counter-clockwise:
+//!
+//! * at a grain, by the angle of the contact point P seen from the grain's centre of mass
+//!   (the edge runs centre → P → other centre, inside the two overlapping convex grains);
+//! * at a wall, by the position of the contact point along the wall, as seen from the wall's
+//!   outside: contracting the wall segment to a point keeps the embedding planar, and going
+//!   counter-clockwise around the segment visits the corner at one end, the grains along the
+//!   inner side (increasing P · (n_y, −n_x), n the outward normal), and the corner at the other.
+//!
+//! Face tracing (see [`crate::cells`]) uses [`Network::next_in_face`]: with the face on the left
+//! of u→v, the next half-edge leaves v towards the neighbour just before u in v's
+//! counter-clockwise order. Interior faces are then traced counter-clockwise.
+
+use quadron::model::Wall;
+
+use crate::load::{FrameView, WALLS};
+
+/// Marker in [`Network::contact`] for a corner edge.
+pub const CORNER: u32 = u32::MAX;
+
+/// The contact graph in half-edge CSR form.
+#[derive(Clone, Debug, Default)]
+pub struct Network {
+    /// Number of grain vertices n (wall w is vertex n + w).
+    pub n: usize,
+    /// CSR offsets, length n + 4 + 1: half-edges of vertex v are `off[v]..off[v+1]`.
+    pub off: Vec<u32>,
+    /// Origin and target vertex of each half-edge.
+    pub from: Vec<u32>,
+    pub to: Vec<u32>,
+    /// Contact index of each half-edge ([`CORNER`] for a corner edge).
+    pub contact: Vec<u32>,
+    /// The opposite half-edge.
+    pub twin: Vec<u32>,
+    /// The edge's point [m]: the contact point, or the box corner for corner edges.
+    pub px: Vec<f64>,
+    pub py: Vec<f64>,
+}
+
+/// A monotonic stand-in for `atan2(dy, dx)` in (−π, π] (range (−2, 2]), cheaper than atan2.
+#[inline]
+pub fn pseudo_angle(dx: f64, dy: f64) -> f64 {
+    let s = dx.abs() + dy.abs();
+    if s == 0.0 {
+        return 0.0;
+    }
+    let p = dx / s;
+    if dy < 0.0 {
+        p - 1.0
+    } else {
+        1.0 - p
+    }
+}
+
+/// Box corner between wall `w` and wall `w + 1` (mod 4) [m]: bottom–right, right–top, top–left,
+/// left–bottom.
+pub fn corner(bounds: [f64; 4], w: usize) -> [f64; 2] {
+    let [l, r, b, t] = bounds;
+    match w {
+        0 => [r, b],
+        1 => [r, t],
+        2 => [l, t],
+        _ => [l, b],
+    }
+}
+
+impl Network {
+    /// Build the network of the kept contacts (`active[k]`).
+    pub fn build(v: &FrameView, active: &[bool]) -> Network {
+        let n = v.n;
+        let nv = n + WALLS;
+        let m = v.m();
+        let mut deg = vec![0u32; nv];
+        for k in 0..m {
+            if active[k] {
+                deg[v.ci[k] as usize] += 1;
+                deg[v.cj[k] as usize] += 1;
+            }
+        }
+        for w in 0..WALLS {
+            deg[n + w] += 2;
+        }
+        let mut off = vec![0u32; nv + 1];
+        for u in 0..nv {
+            off[u + 1] = off[u] + deg[u];
+        }
+        let h = off[nv] as usize;
+        // Raw half-edge ids: contact k → 2k (from i), 2k+1 (from j); corner c (wall c → c+1) →
+        // 2m + 2c, reverse 2m + 2c + 1. Raw twin = raw ^ 1.
+        let mut slots: Vec<(f64, u32)> = vec![(0.0, 0); h];
+        let mut fill: Vec<u32> = off[..nv].to_vec();
+        let dirs: [[f64; 2]; 4] = Wall::ALL.map(|w| {
+            let nrm = w.normal();
+            [nrm[1], -nrm[0]]
+        });
+        for k in 0..m {
+            if !active[k] {
+                continue;
+            }
+            let (a, b) = (v.ci[k] as usize, v.cj[k] as usize);
+            let p = v.point(k);
+            let c = v.centre(a);
+            slots[fill[a] as usize] = (pseudo_angle(p[0] - c[0], p[1] - c[1]), 2 * k as u32);
+            fill[a] += 1;
+            let key_b = if b < n {
+                let c = v.centre(b);
+                pseudo_angle(p[0] - c[0], p[1] - c[1])
+            } else {
+                let d = dirs[b - n];
+                p[0] * d[0] + p[1] * d[1]
+            };
+            slots[fill[b] as usize] = (key_b, 2 * k as u32 + 1);
+            fill[b] += 1;
+        }
+        for w in 0..WALLS {
+            let next = (w + 1) % WALLS;
+            let raw = (2 * m + 2 * w) as u32;
+            // corner edge w → next: at w it is the −dir end (key −inf); at next it is next's
+            // corner towards next + 3 = w, the +dir end (key +inf).
+            slots[fill[n + w] as usize] = (f64::NEG_INFINITY, raw);
+            fill[n + w] += 1;
+            slots[fill[n + next] as usize] = (f64::INFINITY, raw + 1);
+            fill[n + next] += 1;
+        }
+        let mut pos = vec![0u32; 2 * m + 2 * WALLS];
+        let mut from = vec![0u32; h];
+        let mut to = vec![0u32; h];
+        let mut contact = vec![0u32; h];
+        let mut px = vec![0.0; h];
+        let mut py = vec![0.0; h];
+        for u in 0..nv {
+            let s = &mut slots[off[u] as usize..off[u + 1] as usize];
+            if s.len() <= 8 {
+                insertion_sort(s);
+            } else {
+                s.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+            }
+            for (e, &(_, raw)) in (off[u]..off[u + 1]).zip(s.iter()) {
+                let e = e as usize;
+                pos[raw as usize] = e as u32;
+                from[e] = u as u32;
+                let r = raw as usize;
+                if r < 2 * m {
+                    let k = r / 2;
+                    contact[e] = k as u32;
+                    to[e] = if r % 2 == 0 { v.cj[k] } else { v.ci[k] };
+                    px[e] = v.px[k] as f64;
+                    py[e] = v.py[k] as f64;
+                } else {
+                    let w = (r - 2 * m) / 2;
+                    let next = (w + 1) % WALLS;
+                    contact[e] = CORNER;
+                    to[e] = (n + if r % 2 == 0 { next } else { w }) as u32;
+                    let c = corner(v.bounds, w);
+                    px[e] = c[0];
+                    py[e] = c[1];
+                }
+            }
+        }
+        let mut twin = vec![0u32; h];
+        for u in 0..nv {
+            for e in off[u] as usize..off[u + 1] as usize {
+                let raw = slots[e].1;
+                twin[e] = pos[(raw ^ 1) as usize];
+            }
+        }
+        Network { n, off, from, to, contact, twin, px, py }
+    }
+
+    /// Number of vertices (grains + 4 walls).
+    pub fn vertices(&self) -> usize {
+        self.off.len() - 1
+    }
+
+    /// Number of half-edges (twice the number of edges).
+    pub fn half_edges(&self) -> usize {
+        self.to.len()
+    }
+
+    /// Half-edges leaving vertex u, counter-clockwise.
+    pub fn out(&self, u: usize) -> std::ops::Range<usize> {
+        self.off[u] as usize..self.off[u + 1] as usize
+    }
+
+    /// True if vertex u is a wall.
+    #[inline]
+    pub fn is_wall(&self, u: u32) -> bool {
+        u as usize >= self.n
+    }
+
+    /// The half-edge after `e` on the face to the left of `e`.
+    #[inline]
+    pub fn next_in_face(&self, e: usize) -> usize {
+        let t = self.twin[e] as usize;
+        let v = self.from[t] as usize;
+        if t as u32 == self.off[v] {
+            self.off[v + 1] as usize - 1
+        } else {
+            t - 1
+        }
+    }
+
+    /// Number of connected components of the vertices that have at least one edge (the wall
+    /// ring is always one vertex set), by union–find.
+    pub fn components(&self) -> usize {
+        let nv = self.vertices();
+        let mut parent: Vec<u32> = (0..nv as u32).collect();
+        fn find(p: &mut [u32], mut x: u32) -> u32 {
+            while p[x as usize] != x {
+                let g = p[p[x as usize] as usize];
+                p[x as usize] = g;
+                x = g;
+            }
+            x
+        }
+        for e in 0..self.half_edges() {
+            let (a, b) = (find(&mut parent, self.from[e]), find(&mut parent, self.to[e]));
+            if a != b {
+                parent[a as usize] = b;
+            }
+        }
+        (0..nv).filter(|&u| self.off[u + 1] > self.off[u] && find(&mut parent, u as u32) == u as u32).count()
+    }
+}
+
+fn insertion_sort(s: &mut [(f64, u32)]) {
+    for a in 1..s.len() {
+        let x = s[a];
+        let mut b = a;
+        while b > 0 && s[b - 1].0 > x.0 {
+            s[b] = s[b - 1];
+            b -= 1;
+        }
+        s[b] = x;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn pseudo_angle_is_monotonic(a in -3.14159f64..3.14159, b in -3.14159f64..3.14159) {
+            let (pa, pb) = (pseudo_angle(a.cos(), a.sin()), pseudo_angle(b.cos(), b.sin()));
+            if a < b - 1e-9 { prop_assert!(pa < pb); }
+            if b < a - 1e-9 { prop_assert!(pb < pa); }
+        }
+    }
+
+    #[test]
+    fn twins_and_rotation() {
+        use quadron::model::{Frame, WALL_BOTTOM};
+        // Triangle of grains, grain 0 touches the floor.
+        let mut f = Frame::default();
+        f.particles.id = vec![0, 1, 2];
+        f.particles.x = vec![0.0, 2.0, 1.0];
+        f.particles.y = vec![1.0, 1.0, 2.7];
+        f.particles.radius = vec![1.0; 3];
+        f.walls.left = -2.0;
+        f.walls.right = 4.0;
+        f.walls.bottom = 0.0;
+        f.walls.top = 5.0;
+        let c = &mut f.contacts;
+        c.i = vec![0, 0, 0, 1];
+        c.j = vec![1, 2, WALL_BOTTOM, 2];
+        c.x = vec![1.0, 0.5, 0.0, 1.5];
+        c.y = vec![1.0, 1.85, 0.0, 1.85];
+        c.nx = vec![1.0, 0.5, 0.0, -0.5];
+        c.ny = vec![0.0, 0.85, -1.0, 0.85];
+        c.normal_force = vec![1.0; 4];
+        c.tangential_force = vec![0.0; 4];
+        let v = FrameView::new(&f).unwrap();
+        let net = Network::build(&v, &[true; 4]);
+        assert_eq!(net.half_edges(), 2 * 4 + 8);
+        for e in 0..net.half_edges() {
+            let t = net.twin[e] as usize;
+            assert_eq!(net.twin[t] as usize, e);
+            assert_eq!(net.from[t], net.to[e]);
+        }
+        // Grain 0: contacts at angles 0 (to 1), ~60° (to 2), −90° (floor) → floor, 1, 2.
+        let order: Vec<u32> = net.out(0).map(|e| net.to[e]).collect();
+        assert_eq!(order, vec![3, 1, 2]);
+        assert_eq!(net.components(), 1);
+    }
+}

@@ -1,0 +1,151 @@
+//! `cells analyze` on MCAP files written with the root crate's writer: outputs, and bad input.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+use quadron::model::Frame;
+use quadron::record::{RecordWriter, WriteOptions};
+use quadron_analysis::bench::jittered_lattice;
+use quadron_analysis::commands::analyze::{analyze_files, RunConfig};
+use quadron_analysis::frame_analysis::Options;
+
+fn cfg() -> RunConfig {
+    RunConfig { options: Options::default(), every: 1, window: [0.08, 0.16], with_grains: true, batch_per_worker: 2, scene: None }
+}
+
+fn run_msg() -> quadron::Run {
+    quadron::Run { schema_version: quadron::SCHEMA_VERSION, writer: "test".into(), sides: 64, friction: 0.5, seed: 42, ..Default::default() }
+}
+
+fn frames(n: usize) -> Vec<Frame> {
+    (0..n)
+        .map(|k| {
+            let mut f = jittered_lattice(300, 1e-3, 0.015, 0.03, k as u64 + 1);
+            let t = 0.01 * k as f64;
+            f.particles.frame = k as u64;
+            f.contacts.frame = k as u64;
+            f.walls.frame = k as i64;
+            f.particles.time = t;
+            f.contacts.time = t;
+            f.walls.time = t;
+            f.walls.strain = 0.02 * k as f64;
+            f
+        })
+        .collect()
+}
+
+fn write(path: &Path, run: &quadron::Run, frames: &[Frame]) {
+    let mut w = RecordWriter::create(path, WriteOptions { overwrite: true, ..Default::default() }).unwrap();
+    w.write_run(run).unwrap();
+    for f in frames {
+        w.write_frame(f).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+fn read(path: PathBuf) -> DataFrame {
+    let file = std::fs::File::open(&path).unwrap();
+    ParquetReader::new(file).finish().unwrap()
+}
+
+#[test]
+fn analyze_writes_all_tables_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.mcap"), dir.path().join("b.mcap"));
+    let fr = frames(10);
+    write(&a, &run_msg(), &fr);
+    write(&b, &run_msg(), &fr[..4]);
+    let out = dir.path().join("out");
+    let (summary, outcomes) = analyze_files(&[a.clone(), b.clone()], &out, &cfg(), false).unwrap();
+    assert_eq!(summary.runs.len(), 2);
+    assert!(summary.failed.is_empty());
+    let frames_df = read(out.join("frames.parquet"));
+    assert_eq!(frames_df.height(), 14);
+    assert!(frames_df.column("euler_ok").unwrap().bool().unwrap().all());
+    let cells = read(out.join("cells.parquet"));
+    let total_cells: u64 = frames_df.column("cells").unwrap().u32().unwrap().iter().map(|x| x.unwrap() as u64).sum();
+    assert_eq!(cells.height() as u64, total_cells);
+    for col in ["run", "sides", "friction", "seed", "frame", "time", "strain", "k", "area", "sxx", "sxy", "syy", "s1", "s2", "p", "h", "alpha", "theta_c", "theta_s", "dtheta", "tau", "flags"] {
+        assert!(cells.column(col).is_ok(), "cells.parquet lacks {col}");
+    }
+    let grains = read(out.join("grains.parquet"));
+    assert_eq!(grains.height(), fr.iter().map(|f| f.grain_count()).sum::<usize>() + fr[..4].iter().map(|f| f.grain_count()).sum::<usize>());
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let run_a = s["runs"].as_array().unwrap().iter().find(|r| r["meta"]["run"] == "a").unwrap();
+    // strains 0, 0.02, …, 0.18: 0.08 … 0.16 → 5 frames
+    assert_eq!(run_a["frames_in_window"], 5);
+    assert_eq!(run_a["frames"], 10);
+    assert!(outcomes.iter().all(|o| o.is_some()));
+    // --every 3 analyses frames 0, 3, 6, 9
+    let out2 = dir.path().join("out2");
+    let (s2, _) = analyze_files(&[a], &out2, &RunConfig { every: 3, ..cfg() }, false).unwrap();
+    assert_eq!(s2.runs[0].frames, 4);
+}
+
+#[test]
+fn file_without_contacts_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("nocontacts.mcap");
+    let mut w = RecordWriter::create(&p, WriteOptions::default()).unwrap();
+    w.write_run(&run_msg()).unwrap();
+    w.write_walls(&quadron::Walls { schema_version: quadron::SCHEMA_VERSION, frame: -1, ..Default::default() }).unwrap();
+    w.finish().unwrap();
+    let (s, _) = analyze_files(&[p], &dir.path().join("o"), &cfg(), false).unwrap();
+    assert_eq!(s.failed.len(), 1);
+    let e = &s.failed[0].error;
+    assert!(e.contains("/contacts"), "{e}");
+}
+
+#[test]
+fn unknown_schema_version_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("v99.mcap");
+    let mut run = run_msg();
+    run.schema_version = 99;
+    write(&p, &run, &frames(2));
+    let (s, _) = analyze_files(&[p], &dir.path().join("o"), &cfg(), false).unwrap();
+    assert_eq!(s.failed.len(), 1);
+    let e = &s.failed[0].error;
+    assert!(e.contains("schema version 99"), "{e}");
+}
+
+#[test]
+fn not_mcap_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("junk.mcap");
+    std::fs::write(&p, b"this is not an mcap file at all").unwrap();
+    let (s, _) = analyze_files(&[p], &dir.path().join("o"), &cfg(), false).unwrap();
+    assert!(s.failed[0].error.contains("not an MCAP file"), "{}", s.failed[0].error);
+}
+
+#[test]
+fn truncated_file_gives_results_for_what_was_readable() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("cut.mcap");
+    write(&p, &run_msg(), &frames(10));
+    let bytes = std::fs::read(&p).unwrap();
+    std::fs::write(&p, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let out = dir.path().join("o");
+    let (s, _) = analyze_files(&[p], &out, &cfg(), false).unwrap();
+    assert!(s.failed.is_empty(), "{:?}", s.failed);
+    let r = &s.runs[0];
+    assert!(r.frames >= 3 && r.frames < 10, "{}", r.frames);
+    let d = r.damage.as_deref().unwrap();
+    assert!(d.contains("truncated"), "{d}");
+    assert_eq!(read(out.join("frames.parquet")).height() as u64, r.frames);
+}
+
+#[test]
+fn frame_without_cells_is_counted_and_warned() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("empty.mcap");
+    let mut f = common::frame(&[[0.0, 0.0], [5.0, 0.0]], 1.0, 6, vec![], Some([-10.0, 10.0, -10.0, 10.0]));
+    f.walls.frame = 0;
+    write(&p, &run_msg(), &[f]);
+    let (s, o) = analyze_files(&[p], &dir.path().join("o"), &cfg(), false).unwrap();
+    assert_eq!(s.runs[0].frames_without_cells, 1);
+    let o = o[0].as_ref().unwrap();
+    assert!(o.warnings.iter().any(|w| w.contains("no interior cells")), "{:?}", o.warnings);
+}
