@@ -25,6 +25,10 @@ pub enum Command {
     Info(InfoArgs),
     /// Throughput benchmark on a synthetic disordered packing (contacts/s, split by stage).
     Bench(BenchArgs),
+    /// Campaign statistics: P(k), ĥ fits, means and orientation tables (also as Parquet).
+    Stats(StatsArgs),
+    /// The paper's figures as SVG (`--fig N`, `--all`, `--list`).
+    Plot(PlotArgs),
 }
 
 /// `cells info FILE [--json]`.
@@ -123,6 +127,73 @@ pub struct BenchArgs {
     pub json: bool,
     #[command(flatten)]
     pub analysis: AnalysisOpts,
+}
+
+/// Options of the campaign statistics (shared by `stats` and `plot`).
+#[derive(Clone, Debug, Args)]
+pub struct StatsOpts {
+    /// Steady-state strain window `A:B`.
+    #[arg(long, default_value = "0.08:0.16")]
+    pub window: Window,
+    /// Largest cell order in the per-k statistics and ĥ fits (the paper stops at 8).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(4..=11))]
+    pub k_max: u32,
+    /// Strain bin Δε of the curves against strain and of dP/dε (the only smoothing).
+    #[arg(long, default_value_t = 0.005)]
+    pub strain_bin: f64,
+    /// Skip the least-squares fits to the binned PDF.
+    #[arg(long)]
+    pub no_binned: bool,
+}
+
+impl StatsOpts {
+    /// The library configuration.
+    pub fn config(&self) -> crate::statistics::StatsConfig {
+        crate::statistics::StatsConfig {
+            window: (self.window.0, self.window.1),
+            k_max: self.k_max,
+            strain_bin: self.strain_bin,
+            binned: !self.no_binned,
+            ..Default::default()
+        }
+    }
+}
+
+/// `cells stats DIR [--json]`.
+#[derive(Debug, Args)]
+pub struct StatsArgs {
+    /// The `cells analyze` output directory (cells.parquet, frames.parquet).
+    pub dir: PathBuf,
+    /// Print JSON on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Directory for the Parquet tables (default DIR/stats).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub opts: StatsOpts,
+}
+
+/// `cells plot --fig N --input DIR --out figN.svg` | `--all --input DIR --out figs/` | `--list`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Figure number (1–15, paper source order).
+    #[arg(long, conflicts_with_all = ["all", "list"])]
+    pub fig: Option<u32>,
+    /// All figures into the `--out` directory.
+    #[arg(long, conflicts_with = "list")]
+    pub all: bool,
+    /// List the figures.
+    #[arg(long)]
+    pub list: bool,
+    /// The `cells analyze` output directory.
+    #[arg(long)]
+    pub input: Option<PathBuf>,
+    /// Output SVG file (`--fig`) or directory (`--all`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub opts: StatsOpts,
 }
 
 impl AnalysisOpts {

@@ -38,5 +38,7 @@ pub mod scene;
 pub mod bench;
 pub mod cli;
 pub mod commands;
+pub mod statistics;
+pub mod figures;
 
 pub use error::{Error, Result};

@@ -10,6 +10,8 @@ fn main() -> std::process::ExitCode {
         Command::Analyze(a) => commands::analyze::run(a),
         Command::Info(a) => commands::info::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Stats(a) => commands::stats::run(a),
+        Command::Plot(a) => commands::plot::run(a),
     };
     match r {
         Ok(()) => std::process::ExitCode::SUCCESS,

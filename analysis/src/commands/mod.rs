@@ -3,3 +3,5 @@
 pub mod analyze;
 pub mod bench;
 pub mod info;
+pub mod stats;
+pub mod plot;
