@@ -10,10 +10,16 @@ fn main() -> ExitCode {
     match quadron_sim::commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            // The anyhow chain, outermost first, without a backtrace.
+            // The anyhow chain, outermost first, without a backtrace; a cause that its parent's
+            // message already spells out is not repeated.
             eprintln!("error: {e}");
+            let mut parent = e.to_string();
             for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+                let text = cause.to_string();
+                if !parent.contains(&text) {
+                    eprintln!("  caused by: {text}");
+                }
+                parent = text;
             }
             ExitCode::FAILURE
         }

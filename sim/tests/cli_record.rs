@@ -77,3 +77,25 @@ fn config_file_then_flags() {
     let c = quadron_sim::config::SimConfig::from_toml(&String::from_utf8(o.stdout).unwrap()).unwrap();
     assert_eq!((c.seed, c.grains.sides, c.grains.count), (6, 5, 70));
 }
+
+#[test]
+fn ctrl_c_stops_the_run_and_finishes_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("int.mcap");
+    let child = Command::new(env!("CARGO_BIN_EXE_sim"))
+        .args(["record", "--out", out.to_str().unwrap(), "--preset", "tiny"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    let e = stderr(&o);
+    assert!(!o.status.success(), "an interrupted run exits non-zero: {e}");
+    assert!(e.contains("interrupted") && e.contains("was finished"), "{e}");
+    let reader = quadron::load::RecordReader::open(&out).expect("finished file opens");
+    assert_eq!(reader.run().writer, "sim");
+    assert!(reader.frames().unwrap().count() >= 1);
+    assert!(reader.stats().count() >= 1);
+}

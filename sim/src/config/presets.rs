@@ -1,30 +1,47 @@
 //! The three presets: `paper` (Table I), `quick` (≈600 grains, minutes) and `tiny` (≤ 100
-//! grains, seconds, for tests).
+//! grains, seconds, for tests). Every preset uses hexagons, μ = 0.5 and seed 1; `--sides`,
+//! `--mu`, `--seed` and `--particles` change them.
 //!
 //! # `paper` — Table I
 //! 2500 grains (80 % r = 2.5 mm, 20 % r = 5 mm) in a 0.40 m × 0.78 m initial domain, whose
-//! jittered lattice holds up to 2812 grains, so any count of the paper's 2200–2750 fits;
-//! Y = 1e9 N/m, ρ = 2830 kg/m², P0 = 20 kPa taken as 2e4 N/m in 2D, v_y = 10 mm/s,
-//! Δt = 2e-6 s, ε_max = 0.16, Δε = 1e-3 (160 shear frames).
+//! placement lattice holds up to 2812 grains, so every count of the paper's 2200–2750 fits the
+//! same domain; Y = 1e9 N/m, ρ = 2830 kg/m², P0 = 20 kPa taken as 2e4 N/m in 2D,
+//! v_y = 10 mm/s, Δt = 2e-6 s, ε_max = 0.16, Δε = 1e-3 (160 shear frames).
 //!
 //! Note: Table I lists the ratio Y/P0 = 5·10⁵, but 1e9 N/m / 2e4 N/m = 5·10⁴. We take Y and
-//! P0 as printed and record both; the ratio in the table does not follow from them.
+//! P0 as printed (both are recorded in `/run`); the ratio in the table does not follow from them.
 //!
-//! With a settled packing height h0 ≈ 0.19 m the shear rate is ε̇ = v_y/h0 ≈ 0.05 s⁻¹ and the
-//! inertial number I = ε̇·d̄·√(ρ/P0) ≈ 0.05 × 6 mm × 0.376 s/m ≈ 1.2e-4 (quasi-static).
+//! With the settled packing height h0 ≈ 0.19 m the shear rate is ε̇ = v_y/h0 ≈ 0.05 s⁻¹ and
+//! the inertial number I = ε̇·d̄·√(ρ/P0) ≈ 0.05 s⁻¹ × 6 mm × 0.376 s/m ≈ 1.2e-4
+//! (d̄ = 2·(0.8·2.5 + 0.2·5) mm = 6 mm; 2D: √(ρ/P0) in s/m): quasi-static. Δt = 2e-6 s is
+//! just below the stability bound 0.1π√(m_min/Y) for pentagons (2.04e-6 s) and hexagons
+//! (2.13e-6 s); triangles and squares need a smaller Δt (the config says so).
 //!
 //! # `quick` — the whole protocol in minutes
-//! 600 grains in a 0.16 m wide domain. To cut the step count it raises v_y to 50 mm/s and
-//! lowers Y to 1e8 N/m with Δt = 4e-6 s, consistently: the stability bound
-//! ≈ 0.1π√(m_min/Y) grows as Y^-1/2 (for hexagons 6.7e-6 s at Y = 1e8; 4e-6 s is also below
-//! the triangle bound), and Y/P0 = 5e3 still keeps overlaps at a few 1e-4 of a grain area.
-//! With h0 ≈ 0.11 m, ε̇ ≈ 0.45 s⁻¹ and I ≈ 0.45 × 6 mm × 0.376 s/m ≈ 1e-3: still
-//! quasi-static (I ≲ 1e-3), at the upper edge.
+//! 600 grains in a 0.16 m × 0.44 m domain (h0 ≈ 0.116 m). To cut the step count it lowers Y
+//! to 1e8 N/m with Δt = 4e-6 s and raises v_y to 50 mm/s, consistently: the stability bound
+//! grows as Y^-1/2 (hexagons 6.7e-6 s, triangles 4.8e-6 s at Y = 1e8), and Y/P0 = 5e3 still
+//! keeps mean overlaps at a few 1e-4 of a grain area. Shear: ε̇ ≈ 0.43 s⁻¹,
+//! I ≈ 0.43 × 6 mm × 0.376 s/m ≈ 1.0e-3 — quasi-static, at its upper edge. Relaxation stops
+//! at a 3e-3 pressure fluctuation.
 //!
 //! # `tiny` — tests
-//! 80 grains in a 0.08 m wide domain, Y = 1e7 N/m, Δt = 1e-5 s, v_y = 20 mm/s
-//! (h0 ≈ 0.03 m, I ≈ 1.5e-3), relaxation tolerance 1e-2. Finishes in seconds; it is a
-//! smoke-and-determinism workload, not a physics result.
+//! 80 grains in a 0.08 m × 0.13 m domain (h0 ≈ 0.032 m), Y = 5e7 N/m, Δt = 6e-6 s,
+//! v_y = 10 mm/s (ε̇ ≈ 0.31 s⁻¹, I ≈ 7e-4), relaxation to a 1e-2 fluctuation. Finishes in
+//! seconds; it is a smoke-and-determinism workload, not a physics result.
+//!
+//! # Protocol choices common to all presets (not given by the paper)
+//! * γ = 0.3 and k_T = Y/6: the engine's defaults (`crate::contact::params`).
+//! * Deposition runs at γ = 1.0 (`deposit.damping`) and ends at a mean kinetic energy of
+//!   1e-6 J per grain (a r.m.s. speed of ≈ 5 mm/s for the mean grain mass), not before the
+//!   free-fall time of the domain. Frictionless grains keep creeping at that level for long;
+//!   the compression afterwards re-agitates the packing far more than that.
+//! * Relaxation: the paper relaxed to a pressure fluctuation of 1e-14 (machine precision).
+//!   The practical defaults are 1e-3 (`paper`), 3e-3 (`quick`), 1e-2 (`tiny`) over a window
+//!   of steps, plus every wall's mean within `pressure_tolerance` of P0.
+//! * Servo: α = 0.05; v_max 10–20 mm/s while compressing (the walls close gently on the
+//!   pile), 0.1–0.5 m/s during shear (side walls must follow dilatancy bursts); integral time
+//!   τ_i = 5 ms for the side walls' pressure hold during shear.
 
 use super::{
     DepositConfig, DomainConfig, GrainsConfig, IsotropicConfig, MaterialConfig, RecordingConfig,
@@ -43,10 +60,11 @@ pub const DEFAULT_KT_OVER_Y: f64 = crate::contact::params::DEFAULT_TANGENTIAL_ST
 /// γ = 0.3, bounce up to a pile height above it for a simulated second.
 pub const DEPOSIT_DAMPING: f64 = 1.0;
 
-/// Servo relaxation α used by all presets [-]. The engine's default 0.05 corrects the
-/// pressure error in ~20 steps, faster than a pressure wave crosses the packing; 0.01 is
-/// gentler and still settles P0 within a few hundred steps.
-pub const SERVO_RELAXATION: f64 = 0.01;
+/// Servo relaxation α used by all presets [-]: the engine's default 0.05. The packing behind
+/// the wall is far softer than the wall's own contacts, so the real correction per step is
+/// much smaller than α; α = 0.01 made the compression of `quick` 5× slower, α = 0.2 gained
+/// little over 0.05.
+pub const SERVO_RELAXATION: f64 = 0.05;
 
 /// A named starting point for a config.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -113,7 +131,7 @@ fn paper() -> SimConfig {
             pressure: 2e4,
             pressure_tolerance: 0.01,
             fluctuation_tolerance: 1e-3,
-            fluctuation_window: 20_000,
+            fluctuation_window: 10_000,
             compress_max_steps: 3_000_000,
             relax_max_steps: 2_000_000,
         },
@@ -143,7 +161,7 @@ fn quick() -> SimConfig {
         isotropic: IsotropicConfig {
             pressure: 2e4,
             pressure_tolerance: 0.01,
-            fluctuation_tolerance: 1e-3,
+            fluctuation_tolerance: 3e-3,
             fluctuation_window: 5_000,
             compress_max_steps: 1_000_000,
             relax_max_steps: 1_000_000,

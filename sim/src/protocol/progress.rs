@@ -52,13 +52,17 @@ pub fn phase_name(p: Phase) -> &'static str {
     }
 }
 
-/// An indicatif bar on stderr. Its position is the strain in ‰ of ε_max, so the ETA is the
-/// shear's; before shear it shows the phase, the time and the pressures.
+/// An indicatif bar on stderr. Its position is the strain in ‰ of ε_max, so the ETA (shown
+/// during shear only) is the shear's; before shear it shows the phase, the time and the
+/// pressures.
 pub struct ProgressBar {
     bar: indicatif::ProgressBar,
-    /// Also print one line per finished phase (for non-terminal stderr: logs).
-    log_phases: bool,
+    /// Phase whose bar style is set.
+    styled: Option<Phase>,
 }
+
+const PRE_SHEAR_TEMPLATE: &str = "{spinner} [{elapsed_precise}] {msg}";
+const SHEAR_TEMPLATE: &str = "{spinner} [{elapsed_precise}] {bar:30} {msg} (ETA {eta})";
 
 impl ProgressBar {
     /// A bar drawn on stderr if `draw` (stderr is a terminal), else hidden; phase ends are
@@ -66,18 +70,12 @@ impl ProgressBar {
     pub fn new(draw: bool) -> ProgressBar {
         let bar = if draw {
             let b = indicatif::ProgressBar::new(1000);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} [{elapsed_precise}] {bar:30} {msg} (ETA {eta})",
-                )
-                .expect("valid template"),
-            );
             b.enable_steady_tick(Duration::from_millis(200));
             b
         } else {
             indicatif::ProgressBar::hidden()
         };
-        ProgressBar { bar, log_phases: true }
+        ProgressBar { bar, styled: None }
     }
 }
 
@@ -85,6 +83,14 @@ impl Observer for ProgressBar {
     fn update(&mut self, s: &Snapshot) {
         if self.bar.is_hidden() {
             return;
+        }
+        if self.styled != Some(s.phase) {
+            let t = if s.phase == Phase::Shear { SHEAR_TEMPLATE } else { PRE_SHEAR_TEMPLATE };
+            self.bar.set_style(indicatif::ProgressStyle::with_template(t).expect("valid template"));
+            if s.phase == Phase::Shear {
+                self.bar.reset_eta();
+            }
+            self.styled = Some(s.phase);
         }
         let pos = if s.strain_max > 0.0 { (1000.0 * s.strain / s.strain_max).clamp(0.0, 1000.0) } else { 0.0 };
         self.bar.set_position(pos as u64);
@@ -96,15 +102,13 @@ impl Observer for ProgressBar {
     }
 
     fn phase_done(&mut self, s: &Snapshot, steps: u64) {
-        if self.log_phases {
-            let [l, r, b, t] = s.pressures;
-            self.bar.suspend(|| {
-                eprintln!(
-                    "sim: {} done after {steps} steps at t = {:.5} s (ε = {:.4}, P[l r b t] = [{:.4e} {:.4e} {:.4e} {:.4e}] N/m, Ek = {:.3e} J)",
-                    phase_name(s.phase), s.time, s.strain, l, r, b, t, s.kinetic_energy
-                )
-            });
-        }
+        let [l, r, b, t] = s.pressures;
+        self.bar.suspend(|| {
+            eprintln!(
+                "sim: {} done after {steps} steps at t = {:.5} s (ε = {:.4}, P[l r b t] = [{:.4e} {:.4e} {:.4e} {:.4e}] N/m, Ek = {:.3e} J)",
+                phase_name(s.phase), s.time, s.strain, l, r, b, t, s.kinetic_energy
+            )
+        });
     }
 
     fn finish(&mut self) {
