@@ -161,3 +161,54 @@ pub fn fill_frame(world: &World, index: u64, phase: Phase, strain: f64, frame: &
     c.time = t;
     frame.walls = walls_message(world, phase, index as i64, strain);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Preset;
+    use crate::protocol::{generate::generate_grains, world_config};
+
+    #[test]
+    fn run_message_carries_the_effective_config() {
+        let cfg = Preset::Tiny.config();
+        let run = run_message(&cfg);
+        assert_eq!(run.schema_version, quadron::SCHEMA_VERSION);
+        assert_eq!(run.writer, "sim");
+        assert_eq!(SimConfig::from_toml(&run.config_toml).unwrap(), cfg);
+        assert_eq!((run.seed, run.sides, run.particle_count), (cfg.seed, 6, cfg.grains.count));
+        assert_eq!((run.dt, run.pressure, run.youngs_modulus), (cfg.time.dt, 2e4, cfg.material.youngs_modulus));
+        let phases: Vec<i32> = run.phases.iter().map(|p| p.phase).collect();
+        let want = [Phase::Deposit, Phase::Compress, Phase::Relax, Phase::Shear, Phase::Done];
+        assert_eq!(phases, want.map(|p| p as i32));
+        assert!(run.phases.iter().all(|p| !p.ends_when.is_empty()));
+    }
+
+    #[test]
+    fn frame_members_share_index_time_and_version() {
+        let cfg = Preset::Tiny.config();
+        let world = World::new(world_config(&cfg, 1), &generate_grains(&cfg)).unwrap();
+        let mut f = Frame::default();
+        fill_frame(&world, 7, Phase::Deposit, 0.0, &mut f);
+        assert_eq!((f.particles.frame, f.contacts.frame, f.walls.frame), (7, 7, 7));
+        assert_eq!(f.particles.schema_version, quadron::SCHEMA_VERSION);
+        assert_eq!(f.contacts.schema_version, quadron::SCHEMA_VERSION);
+        assert_eq!(f.walls.schema_version, quadron::SCHEMA_VERSION);
+        assert_eq!(f.particles.phase, Phase::Deposit as i32);
+        assert_eq!(f.grain_count(), cfg.grains.count as usize);
+        assert_eq!((f.walls.left, f.walls.right, f.walls.top), (-0.04, 0.04, 0.13));
+        let w = walls_message(&world, Phase::Relax, -1, 0.0);
+        assert_eq!(w.frame, -1);
+        let s = stats_message(&world, Phase::Relax, 0.0);
+        assert_eq!((s.step, s.phase), (0, Phase::Relax as i32));
+    }
+
+    #[test]
+    fn strain_is_relative_to_the_shear_start_height() {
+        let cfg = Preset::Tiny.config();
+        let world = World::new(world_config(&cfg, 1), &generate_grains(&cfg)).unwrap();
+        assert_eq!(StrainRef::default().strain(&world), 0.0);
+        let h = StrainRef::height(&world);
+        let s = StrainRef { h0: Some(h * 1.25) };
+        assert!((s.strain(&world) - 0.2).abs() < 1e-12);
+    }
+}

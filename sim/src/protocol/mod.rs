@@ -23,6 +23,7 @@
 
 pub mod generate;
 pub mod messages;
+pub mod outcome;
 pub mod phases;
 pub mod progress;
 pub mod runner;
@@ -30,7 +31,8 @@ pub mod servo;
 pub mod sink;
 
 pub use progress::{Observer, ProgressBar, Silent, Snapshot};
-pub use runner::{run_protocol, ProtocolError, Summary};
+pub use outcome::{ProtocolError, Summary};
+pub use runner::run_protocol;
 pub use sink::{McapSink, MemorySink, RecordSink};
 
 use crate::config::SimConfig;

@@ -14,10 +14,11 @@ use super::messages::{fill_frame, run_message, stats_message, walls_message, Str
 use super::phases::{all_within, deposit_done, deposit_min_time, pressures, RelaxWindow};
 use super::progress::{phase_name, Observer, Snapshot};
 use super::servo::SideWallHold;
+use super::outcome::{ProtocolError, Summary};
 use super::sink::RecordSink;
 use super::{generate::generate_grains, world_config};
 use crate::config::SimConfig;
-use crate::world::{ServoParams, SimError, WallControl, World};
+use crate::world::{ServoParams, WallControl, World};
 
 /// Steps between progress updates.
 const PROGRESS_EVERY: u64 = 200;
@@ -32,46 +33,6 @@ const LID_GAP: f64 = 0.1;
 fn pile_top(world: &World) -> f64 {
     let g = world.grains();
     g.pos.iter().zip(&g.radius).map(|(p, r)| p[1] + r).fold(f64::NEG_INFINITY, f64::max)
-}
-
-/// Why a run stopped early.
-#[derive(Debug, thiserror::Error)]
-pub enum ProtocolError {
-    #[error("the engine refused the initial state: {0}")]
-    Setup(#[source] SimError),
-    #[error("simulation failed during {phase} at step {step}, t = {time:.6} s: {source}")]
-    Engine {
-        phase: &'static str,
-        step: u64,
-        time: f64,
-        #[source]
-        source: SimError,
-    },
-    #[error("{phase} did not finish within its cap of {cap} steps (`{field}`); state at the cap: {state}")]
-    StepCap { phase: &'static str, cap: u64, field: &'static str, state: String },
-    #[error("interrupted during {phase} at step {step}, t = {time:.6} s; {frames} analysis frame(s) recorded")]
-    Interrupted { phase: &'static str, step: u64, time: f64, frames: u64 },
-    #[error("recording failed: {0}")]
-    Record(#[from] quadron::Error),
-}
-
-/// What a completed run did.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Summary {
-    /// Steps spent in each phase, in order.
-    pub phase_steps: Vec<(Phase, u64)>,
-    /// Analysis frames written.
-    pub frames: u64,
-    /// Total steps and final simulation time [s].
-    pub steps: u64,
-    pub time: f64,
-    /// Height at the start of shear h0 [m] and the final strain ε [-].
-    pub h0: f64,
-    pub strain: f64,
-    /// Mean side-wall pressure (P_left + P_right)/2 over the shear's stats samples [N/m].
-    pub mean_side_pressure: f64,
-    /// Inertial number of the shear I = (v_y/h0)·d̄·√(ρ/P0) [-].
-    pub inertial_number: f64,
 }
 
 fn fmt_pressures(p: &[f64; 4]) -> String {

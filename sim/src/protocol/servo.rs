@@ -53,3 +53,29 @@ impl SideWallHold {
         self.targets
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Preset;
+    use crate::protocol::{generate::generate_grains, world_config};
+
+    #[test]
+    fn targets_integrate_the_pressure_error() {
+        let cfg = Preset::Tiny.config();
+        let mut world = World::new(world_config(&cfg, 1), &generate_grains(&cfg)).unwrap();
+        let p0 = 2e4;
+        let tau = 100.0 * world.dt();
+        let mut hold = SideWallHold::new(&mut world, p0, tau);
+        assert_eq!(world.wall_control(Wall::Left), WallControl::Servo { pressure: p0 });
+        // The freshly placed grains do not touch the side walls: P = 0, error −P0, so each
+        // update raises the targets by P0·Δt/τ_i.
+        assert_eq!(world.wall_pressure(Wall::Left), 0.0);
+        hold.update(&mut world);
+        hold.update(&mut world);
+        for t in hold.targets() {
+            assert!((t - p0 * 1.02).abs() < 1e-9 * p0, "{t}");
+        }
+        assert_eq!(world.wall_control(Wall::Right), WallControl::Servo { pressure: hold.targets()[1] });
+    }
+}
