@@ -80,7 +80,7 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
     let q = solve_normal(nm, rhs);
     let [u, v, w] = q;
     // conic matrix [[u+v, w], [w, u−v]]: eigenvalues u ± √(v² + w²)
-    let rr = v.hypot(w);
+    let rr = (v * v + w * w).sqrt();
     let (lmin, lmax) = (u - rr, u + rr);
     if lmin > 0.0 && lmin.is_finite() {
         // eigenvector of λ_max at angle φ = ½ atan2(2w, 2v); the major axis is at φ + 90°
@@ -97,7 +97,7 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
     let kf = k as f64;
     let (sxx, sxy, syy) = (sxx / kf, sxy / kf, syy / kf);
     let c = 0.5 * (sxx + syy);
-    let r = (0.5 * (sxx - syy)).hypot(sxy);
+    let r = (0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy).sqrt();
     let (m1, m2) = (c + r, c - r);
     if !(m2 > 1e-12 * m1) {
         return Ellipse::NONE;

@@ -16,7 +16,7 @@ use crate::network::Network;
 use crate::orientation::orientation;
 use crate::quadrons::{quadrons, CellCentroid, GrainPoint};
 use crate::rattlers::{find_rattlers, RattlerOptions};
-use crate::stress::{grain_moments, principal, stress_identity, sym_over, CellWeight};
+use crate::stress::{grain_moments, principal, stress_identity_with, sym_over, CellWeight};
 use crate::Result;
 
 /// Largest separately counted cell order; orders ≥ this go to the "12+" bin.
@@ -302,7 +302,7 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     // frame row
     let euler = faces.euler(&net);
     let kr = faces.k_relation(&net, &rat.active_grain);
-    let ident = stress_identity(&v, &rat.active_grain, &rat.active_contact);
+    let ident = stress_identity_with(&v, &m, &rat.active_grain, &rat.active_contact);
     let active = n - rat.rattlers;
     let (mut gg, mut gw) = (0u32, 0u32);
     for k in 0..v.m() {

@@ -17,7 +17,7 @@
 //! 7. [`ellipse`] — the ellipse closest to a cell's contacts: aspect ratio α, angle θc.
 //! 8. [`orientation`] — Δθ = θc − θs and the stability measure τ.
 //! 9. [`frame_analysis`] — one frame → column outputs.
-//! 10. [`tables`] — columns → Polars DataFrames → Parquet, `summary.json`.
+//! 10. [`tables`] — columns → Polars DataFrames → Parquet; [`summary`] — `summary.json`.
 //! 11. [`scene`] — Foxglove `SceneUpdate` of the cells and their ellipses.
 //! 12. [`bench`] — synthetic disordered packings and the stage-split throughput benchmark.
 //!
@@ -34,6 +34,7 @@ pub mod ellipse;
 pub mod orientation;
 pub mod frame_analysis;
 pub mod tables;
+pub mod summary;
 pub mod scene;
 pub mod bench;
 pub mod cli;

@@ -99,7 +99,7 @@ pub fn principal(s: [f64; 3]) -> Principal {
     let [xx, xy, yy] = s;
     let c = 0.5 * (xx + yy);
     let d = 0.5 * (xx - yy);
-    let r = d.hypot(xy);
+    let r = (d * d + xy * xy).sqrt();
     let (s1, s2) = (c + r, c - r);
     let theta = if r == 0.0 { 0.0 } else { 0.5 * (2.0 * xy).atan2(xx - yy) };
     Principal { s1, s2, p: c, h: r / c, ratio: s1 / s2, theta_deg: wrap_deg(theta.to_degrees()) }
@@ -152,7 +152,11 @@ impl StressIdentity {
 
 /// Evaluate the boundary identity for a frame (used by the recorded-run end-to-end test).
 pub fn stress_identity(v: &FrameView, active_grain: &[bool], active_contact: &[bool]) -> StressIdentity {
-    let m = grain_moments(v, active_contact);
+    stress_identity_with(v, &grain_moments(v, active_contact), active_grain, active_contact)
+}
+
+/// [`stress_identity`] with the grain moments already computed.
+pub fn stress_identity_with(v: &FrameView, m: &[Tensor], active_grain: &[bool], active_contact: &[bool]) -> StressIdentity {
     let mut grains = [0.0; 4];
     for g in 0..v.n {
         if active_grain[g] {

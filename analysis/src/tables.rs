@@ -1,18 +1,20 @@
 //! Step 10 — columns → Polars DataFrames → Parquet, and `summary.json`.
 //!
-//! Three tables, one row group per flushed batch, shared by all runs of one `cells analyze`
+//! Per-row physical values (cells and grains) are Float32 — the recorded positions and forces are
+//! f32 — while `time`, `strain` and all of frames.parquet are Float64. Compression lz4, no
+//! column statistics (both for write speed). Three tables, one row group per flushed batch, shared by all runs of one `cells analyze`
 //! call (each run flushes whole batches under a lock; rows of different runs may interleave by
 //! batch; sort by `run, frame` when order matters). Units SI; angles in degrees; stresses 2D
 //! [N/m], compression positive. Run-constant columns: `run` (file stem), `sides` (N), `friction`
 //! (μ), `seed`.
 //!
 //! **cells.parquet** — a row per interior cell per analysed frame: `frame`, `time` [s],
-//! `strain` ε [-], `cell` (index in the frame), `k` (order), `area` (Σ_p A_pc, quadron area
-//! [m²]), `polygon_area` (contact polygon [m²]), `cx`, `cy` (centroid ρ_c [m]), `sxx`, `sxy`,
+//! `strain` ε [-], `k` (order), `area` (Σ_p A_pc, quadron area [m²]), `cx`, `cy` (centroid ρ_c
+//! [m]), `sxx`, `sxy`,
 //! `syy` (σ_c, Eq. 3 [N/m]), `s1` ≥ `s2` (principal [N/m]), `p` = (σ1+σ2)/2 [N/m],
 //! `h` = (σ1−σ2)/(σ1+σ2) [-], `ratio` = σ1/σ2 [-], `theta_s` (major principal axis [deg]),
 //! `alpha` (ellipse aspect ratio ≥ 1, NaN for k = 3), `theta_c` (ellipse major axis [deg]),
-//! `ellipse_a`, `ellipse_b` (semi-axes [m]), `dtheta` = θc − θs in (−90°, 90°] [deg], `tau` [-],
+//! `dtheta` = θc − θs in (−90°, 90°] [deg], `tau` [-],
 //! `tau_over_p` [m/N], `flags` (bit set: 1 non-simple, 2 repeated grain, 4 ellipse fallback,
 //! 8 no ellipse, 16 σ2 ≤ 0, 32 a grain's A_p lacks an outer-face quadron; see [`crate::cells`]).
 //!
@@ -32,8 +34,7 @@
 //! `rattler`, `contacts` (kept), `touches_outer`, `a_p` [m²], `sxx`, `sxy`, `syy` (σ_p [N/m],
 //! NaN for rattlers).
 //!
-//! **summary.json** — per run: steady-state window, frames in it, P(k), mean h, σ1/σ2 and α per
-//! k, overall mean h, damage report if the file was truncated ([`RunSummary`]).
+//! **summary.json** — per run: see [`crate::summary`].
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -41,7 +42,6 @@ use std::sync::Mutex;
 
 use polars::prelude::*;
 
-use crate::cells::NON_SIMPLE;
 use crate::frame_analysis::{CellColumns, FrameResult, GrainColumns, K_BINS, K_MAX};
 use crate::{Error, Result};
 
@@ -80,7 +80,37 @@ fn meta_cols(meta: &RunMeta, h: usize) -> Vec<Column> {
     ]
 }
 
-/// Buffered rows of one run, flushed as DataFrames.
+/// Float32 cell columns, in table order (name, getter).
+const CELL_F32: [(&str, fn(&CellColumns) -> &Vec<f64>); 17] = [
+    ("area", |c| &c.area),
+    ("cx", |c| &c.cx),
+    ("cy", |c| &c.cy),
+    ("sxx", |c| &c.sxx),
+    ("sxy", |c| &c.sxy),
+    ("syy", |c| &c.syy),
+    ("s1", |c| &c.s1),
+    ("s2", |c| &c.s2),
+    ("p", |c| &c.p),
+    ("h", |c| &c.h),
+    ("ratio", |c| &c.ratio),
+    ("theta_s", |c| &c.theta_s),
+    ("alpha", |c| &c.alpha),
+    ("theta_c", |c| &c.theta_c),
+    ("dtheta", |c| &c.dtheta),
+    ("tau", |c| &c.tau),
+    ("tau_over_p", |c| &c.tau_over_p),
+];
+
+/// Float32 grain columns, in table order.
+const GRAIN_F32: [(&str, fn(&GrainColumns) -> &Vec<f64>); 4] =
+    [("a_p", |g| &g.a_p), ("sxx", |g| &g.sxx), ("sxy", |g| &g.sxy), ("syy", |g| &g.syy)];
+
+fn owned<T: PolarsNumericType>(name: &str, v: Vec<T::Native>) -> Column {
+    ChunkedArray::<T>::from_vec(name.into(), v).into_series().into()
+}
+
+/// Buffered rows of one run, flushed as DataFrames (values converted to their stored types on
+/// push, moved into the DataFrame without a copy on flush).
 #[derive(Default)]
 pub struct RunBuffers {
     pub meta: RunMeta,
@@ -88,104 +118,97 @@ pub struct RunBuffers {
     cell_frame: Vec<u64>,
     cell_time: Vec<f64>,
     cell_strain: Vec<f64>,
-    cell_index: Vec<u32>,
-    cells: CellColumns,
+    cell_k: Vec<u32>,
+    cell_flags: Vec<u32>,
+    cell_f32: Vec<Vec<f32>>,
     grain_frame: Vec<u64>,
     grain_time: Vec<f64>,
     grain_strain: Vec<f64>,
-    grains: GrainColumns,
+    grain_id: Vec<u32>,
+    grain_rattler: Vec<bool>,
+    grain_contacts: Vec<u32>,
+    grain_outer: Vec<bool>,
+    grain_f32: Vec<Vec<f32>>,
     /// Write grains.parquet rows.
     pub with_grains: bool,
-}
-
-macro_rules! extend {
-    ($dst:expr, $src:expr, $($f:ident),+) => { $( $dst.$f.extend_from_slice(&$src.$f); )+ };
 }
 
 impl RunBuffers {
     /// New buffers for a run.
     pub fn new(meta: RunMeta, with_grains: bool) -> Self {
-        RunBuffers { meta, with_grains, ..Default::default() }
+        RunBuffers {
+            meta,
+            with_grains,
+            cell_f32: vec![Vec::new(); CELL_F32.len()],
+            grain_f32: vec![Vec::new(); GRAIN_F32.len()],
+            ..Default::default()
+        }
     }
 
     /// Rows buffered (cells + grains + frames).
     pub fn rows(&self) -> usize {
-        self.cells.len() + self.grains.id.len() + self.frames.len()
+        self.cell_k.len() + self.grain_id.len() + self.frames.len()
     }
 
     /// Append one frame's results.
     pub fn push(&mut self, r: &FrameResult) {
         let row = &r.row;
-        let nc = r.cells.len();
+        let c = &r.cells;
+        let nc = c.len();
         self.cell_frame.extend(std::iter::repeat_n(row.frame, nc));
         self.cell_time.extend(std::iter::repeat_n(row.time, nc));
         self.cell_strain.extend(std::iter::repeat_n(row.strain, nc));
-        self.cell_index.extend(0..nc as u32);
-        extend!(self.cells, r.cells, k, area, polygon_area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b, dtheta, tau, tau_over_p, flags);
+        self.cell_k.extend_from_slice(&c.k);
+        self.cell_flags.extend(c.flags.iter().map(|&f| f as u32));
+        for (dst, (_, get)) in self.cell_f32.iter_mut().zip(CELL_F32.iter()) {
+            dst.extend(get(c).iter().map(|&x| x as f32));
+        }
         if self.with_grains {
-            let ng = r.grains.id.len();
+            let g = &r.grains;
+            let ng = g.id.len();
             self.grain_frame.extend(std::iter::repeat_n(row.frame, ng));
             self.grain_time.extend(std::iter::repeat_n(row.time, ng));
             self.grain_strain.extend(std::iter::repeat_n(row.strain, ng));
-            extend!(self.grains, r.grains, id, rattler, contacts, touches_outer, a_p, sxx, sxy, syy);
+            self.grain_id.extend_from_slice(&g.id);
+            self.grain_rattler.extend_from_slice(&g.rattler);
+            self.grain_contacts.extend_from_slice(&g.contacts);
+            self.grain_outer.extend_from_slice(&g.touches_outer);
+            for (dst, (_, get)) in self.grain_f32.iter_mut().zip(GRAIN_F32.iter()) {
+                dst.extend(get(g).iter().map(|&x| x as f32));
+            }
         }
         self.frames.push(row.clone());
     }
 
     /// The buffered cells as a DataFrame (and clear them).
     pub fn take_cells(&mut self) -> Result<DataFrame> {
-        let h = self.cells.len();
-        let c = std::mem::take(&mut self.cells);
+        let h = self.cell_k.len();
         let mut cols = meta_cols(&self.meta, h);
-        cols.push(Column::new("frame".into(), std::mem::take(&mut self.cell_frame)));
-        cols.push(Column::new("time".into(), std::mem::take(&mut self.cell_time)));
-        cols.push(Column::new("strain".into(), std::mem::take(&mut self.cell_strain)));
-        cols.push(Column::new("cell".into(), std::mem::take(&mut self.cell_index)));
-        cols.push(Column::new("k".into(), c.k));
-        for (name, v) in [
-            ("area", c.area),
-            ("polygon_area", c.polygon_area),
-            ("cx", c.cx),
-            ("cy", c.cy),
-            ("sxx", c.sxx),
-            ("sxy", c.sxy),
-            ("syy", c.syy),
-            ("s1", c.s1),
-            ("s2", c.s2),
-            ("p", c.p),
-            ("h", c.h),
-            ("ratio", c.ratio),
-            ("theta_s", c.theta_s),
-            ("alpha", c.alpha),
-            ("theta_c", c.theta_c),
-            ("ellipse_a", c.ell_a),
-            ("ellipse_b", c.ell_b),
-            ("dtheta", c.dtheta),
-            ("tau", c.tau),
-            ("tau_over_p", c.tau_over_p),
-        ] {
-            cols.push(Column::new(name.into(), v));
+        cols.push(owned::<UInt64Type>("frame", std::mem::take(&mut self.cell_frame)));
+        cols.push(owned::<Float64Type>("time", std::mem::take(&mut self.cell_time)));
+        cols.push(owned::<Float64Type>("strain", std::mem::take(&mut self.cell_strain)));
+        cols.push(owned::<UInt32Type>("k", std::mem::take(&mut self.cell_k)));
+        for (v, (name, _)) in self.cell_f32.iter_mut().zip(CELL_F32.iter()) {
+            cols.push(owned::<Float32Type>(name, std::mem::take(v)));
         }
-        cols.push(Column::new("flags".into(), c.flags.iter().map(|&f| f as u32).collect::<Vec<u32>>()));
+        cols.push(owned::<UInt32Type>("flags", std::mem::take(&mut self.cell_flags)));
         DataFrame::new(h, cols).map_err(perr("cells"))
     }
 
     /// The buffered grains as a DataFrame (and clear them).
     pub fn take_grains(&mut self) -> Result<DataFrame> {
-        let g = std::mem::take(&mut self.grains);
-        let h = g.id.len();
+        let h = self.grain_id.len();
         let mut cols = meta_cols(&self.meta, h);
-        cols.push(Column::new("frame".into(), std::mem::take(&mut self.grain_frame)));
-        cols.push(Column::new("time".into(), std::mem::take(&mut self.grain_time)));
-        cols.push(Column::new("strain".into(), std::mem::take(&mut self.grain_strain)));
-        cols.push(Column::new("id".into(), g.id));
-        cols.push(Column::new("rattler".into(), g.rattler));
-        cols.push(Column::new("contacts".into(), g.contacts));
-        cols.push(Column::new("touches_outer".into(), g.touches_outer));
-        cols.push(Column::new("a_p".into(), g.a_p));
-        cols.push(Column::new("sxx".into(), g.sxx));
-        cols.push(Column::new("sxy".into(), g.sxy));
-        cols.push(Column::new("syy".into(), g.syy));
+        cols.push(owned::<UInt64Type>("frame", std::mem::take(&mut self.grain_frame)));
+        cols.push(owned::<Float64Type>("time", std::mem::take(&mut self.grain_time)));
+        cols.push(owned::<Float64Type>("strain", std::mem::take(&mut self.grain_strain)));
+        cols.push(owned::<UInt32Type>("id", std::mem::take(&mut self.grain_id)));
+        cols.push(Column::new("rattler".into(), std::mem::take(&mut self.grain_rattler)));
+        cols.push(owned::<UInt32Type>("contacts", std::mem::take(&mut self.grain_contacts)));
+        cols.push(Column::new("touches_outer".into(), std::mem::take(&mut self.grain_outer)));
+        for (v, (name, _)) in self.grain_f32.iter_mut().zip(GRAIN_F32.iter()) {
+            cols.push(owned::<Float32Type>(name, std::mem::take(v)));
+        }
         DataFrame::new(h, cols).map_err(perr("grains"))
     }
 
@@ -277,6 +300,7 @@ impl ParquetSink {
             let file = File::create(&self.path).map_err(|source| Error::Io { path: self.path.clone(), source })?;
             let w = ParquetWriter::new(file)
                 .with_compression(ParquetCompression::Lz4Raw)
+                .with_statistics(StatisticsOptions::empty())
                 .set_parallel(false)
                 .batched(df.schema())
                 .map_err(perr(self.table))?;
@@ -330,114 +354,3 @@ impl Sinks {
     }
 }
 
-/// Per-k means in the steady-state window.
-#[derive(Clone, Debug, Default, serde::Serialize)]
-pub struct PerK {
-    /// Cell order label ("3" … "11", "12plus").
-    pub k: String,
-    /// Simple cells of this order in the window.
-    pub cells: u64,
-    /// P(k) over simple cells in the window.
-    pub p: f64,
-    /// Mean h, mean σ1/σ2 (cells with σ2 > 0), mean α (k ≥ 4, fitted cells).
-    pub mean_h: Option<f64>,
-    pub mean_ratio: Option<f64>,
-    pub mean_alpha: Option<f64>,
-}
-
-/// `summary.json` entry of one run.
-#[derive(Clone, Debug, Default, serde::Serialize)]
-pub struct RunSummary {
-    pub meta: RunMeta,
-    /// Steady-state strain window [ε0, ε1] used.
-    pub window: [f64; 2],
-    /// Frames analysed, and those in the window.
-    pub frames: u64,
-    pub frames_in_window: u64,
-    /// Interior cells in the window (simple ones counted in `per_k`).
-    pub cells_in_window: u64,
-    pub per_k: Vec<PerK>,
-    /// Mean h over all simple cells in the window.
-    pub mean_h: Option<f64>,
-    /// Frames without any interior cell, frames failing Euler's relation.
-    pub frames_without_cells: u64,
-    pub frames_failing_euler: u64,
-    /// What was lost if the file is truncated or corrupt.
-    pub damage: Option<String>,
-    /// Analysis options.
-    pub options: crate::frame_analysis::Options,
-}
-
-/// Accumulates a [`RunSummary`] frame by frame (bounded memory).
-#[derive(Clone, Debug, Default)]
-pub struct SummaryAcc {
-    pub s: RunSummary,
-    n: [u64; K_BINS],
-    h: [(f64, u64); K_BINS],
-    ratio: [(f64, u64); K_BINS],
-    alpha: [(f64, u64); K_BINS],
-}
-
-impl SummaryAcc {
-    /// New accumulator.
-    pub fn new(meta: RunMeta, window: [f64; 2], options: crate::frame_analysis::Options) -> Self {
-        SummaryAcc { s: RunSummary { meta, window, options, ..Default::default() }, ..Default::default() }
-    }
-
-    /// Add one frame.
-    pub fn push(&mut self, r: &FrameResult) {
-        self.s.frames += 1;
-        if r.cells.is_empty() {
-            self.s.frames_without_cells += 1;
-        }
-        if !r.row.euler_ok {
-            self.s.frames_failing_euler += 1;
-        }
-        let e = r.row.strain;
-        if !(e >= self.s.window[0] && e <= self.s.window[1]) {
-            return;
-        }
-        self.s.frames_in_window += 1;
-        let c = &r.cells;
-        self.s.cells_in_window += c.len() as u64;
-        for i in 0..c.len() {
-            if c.flags[i] & NON_SIMPLE != 0 {
-                continue;
-            }
-            let b = (c.k[i] as usize).clamp(3, K_MAX) - 3;
-            self.n[b] += 1;
-            if c.h[i].is_finite() {
-                self.h[b].0 += c.h[i];
-                self.h[b].1 += 1;
-            }
-            if c.s2[i] > 0.0 && c.ratio[i].is_finite() {
-                self.ratio[b].0 += c.ratio[i];
-                self.ratio[b].1 += 1;
-            }
-            if c.alpha[i].is_finite() {
-                self.alpha[b].0 += c.alpha[i];
-                self.alpha[b].1 += 1;
-            }
-        }
-    }
-
-    /// Finish the summary.
-    pub fn finish(mut self, damage: Option<String>) -> RunSummary {
-        let total: u64 = self.n.iter().sum();
-        let mean = |(s, n): (f64, u64)| if n > 0 { Some(s / n as f64) } else { None };
-        self.s.per_k = (0..K_BINS)
-            .map(|b| PerK {
-                k: k_label(b),
-                cells: self.n[b],
-                p: if total > 0 { self.n[b] as f64 / total as f64 } else { f64::NAN },
-                mean_h: mean(self.h[b]),
-                mean_ratio: mean(self.ratio[b]),
-                mean_alpha: mean(self.alpha[b]),
-            })
-            .collect();
-        let (hs, hn) = self.h.iter().fold((0.0, 0u64), |a, x| (a.0 + x.0, a.1 + x.1));
-        self.s.mean_h = mean((hs, hn));
-        self.s.damage = damage;
-        self.s
-    }
-}

@@ -2,7 +2,8 @@
 //!
 //! Runs are analysed in parallel (rayon); within a run, the reader decodes frames on the run's
 //! thread and hands batches of a few frames per worker to the pool, so memory stays bounded by a
-//! few frames per worker whatever the file size. Tables are flushed every ~256k rows.
+//! few frames per worker whatever the file size (decoding, analysis and table writing overlap:
+//! see [`analyze_file`]). Tables are flushed every ~256k rows.
 //! A truncated or corrupt file yields the frames that were readable plus a damage report (stderr
 //! and `summary.json`); a file that cannot be analysed at all (not MCAP, unknown schema version,
 //! no `/contacts`) is reported and the exit code is 1, while the other runs are still written.
@@ -14,12 +15,14 @@ use std::time::Instant;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use quadron::load::RecordReader;
+use quadron::model::Frame;
 use quadron::record::{RecordWriter, WriteOptions};
 use rayon::prelude::*;
 
 use crate::cli::AnalyzeArgs;
 use crate::frame_analysis::{analyze_frame, FrameResult, Options, StageTimes};
-use crate::tables::{RunBuffers, RunMeta, RunSummary, Sinks, SummaryAcc};
+use crate::summary::{RunSummary, SummaryAcc};
+use crate::tables::{RunBuffers, RunMeta, Sinks};
 
 /// Rows buffered per run before a flush.
 const FLUSH_ROWS: usize = 256 * 1024;
@@ -52,7 +55,30 @@ pub fn run_id(path: &Path) -> String {
     path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| path.display().to_string())
 }
 
+/// What the decoder thread hands back at the end.
+struct Decoded {
+    damage: Vec<String>,
+    stop: Option<anyhow::Error>,
+    decode_ns: u64,
+}
+
+/// What the table thread hands back at the end.
+struct Written {
+    acc: SummaryAcc,
+    warnings: Vec<String>,
+    analysed: u64,
+    contacts: u64,
+    times: StageTimes,
+}
+
+type Batch = Vec<(crate::Result<FrameResult>, StageTimes, u64, usize)>;
+
 /// Analyse one recording into the shared sinks. `on_frame` is called per analysed frame.
+///
+/// Three stages run concurrently: a decoder thread streams frames from the reader into a bounded
+/// channel (2 batches), the calling thread analyses batches of `batch_per_worker` frames per
+/// worker on the rayon pool, and a table thread appends the results to the run's buffers,
+/// flushes them to Parquet and writes the scene. Memory: at most ~5 batches of frames and results.
 pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn Fn() + Sync)) -> anyhow::Result<RunOutcome> {
     let reader = RecordReader::open(path).with_context(|| format!("cannot open {}", path.display()))?;
     let run = reader.run();
@@ -64,9 +90,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
         seed: run.seed,
         pressure: run.pressure,
     };
-    let mut buffers = RunBuffers::new(meta.clone(), cfg.with_grains);
-    let mut acc = SummaryAcc::new(meta.clone(), cfg.window, cfg.options);
-    let mut scene = match &cfg.scene {
+    let scene = match &cfg.scene {
         Some((base, n_runs)) => {
             let sp = crate::scene::scene_path(base, &meta.run, *n_runs);
             let mut w = RecordWriter::create(&sp, WriteOptions { overwrite: true, ..Default::default() })
@@ -79,79 +103,113 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
     let mut frames = reader.frames().with_context(|| format!("{}: cannot read frames", path.display()))?;
     let workers = rayon::current_num_threads().max(1);
     let batch = (workers * cfg.batch_per_worker).max(1);
-    let mut times = StageTimes::default();
-    let mut warnings = Vec::new();
-    let (mut seen, mut analysed, mut contacts) = (0u64, 0u64, 0u64);
-    let mut stop: Option<anyhow::Error> = None;
-    let mut pending = Vec::with_capacity(batch);
-    loop {
-        // decode a batch (serially: the reader is a stream)
-        let t0 = Instant::now();
-        pending.clear();
-        while pending.len() < batch {
-            match frames.next() {
-                None => break,
-                Some(Ok(f)) => {
-                    if seen % cfg.every == 0 {
-                        pending.push(f);
+    let every = cfg.every;
+    let (decoded, written) = std::thread::scope(|s| -> anyhow::Result<(Decoded, Written)> {
+        let (ftx, frx) = std::sync::mpsc::sync_channel::<Frame>(2 * batch);
+        let decoder = s.spawn(move || {
+            let mut seen = 0u64;
+            let mut stop = None;
+            let mut t = Instant::now();
+            let mut decode_ns = 0u64;
+            loop {
+                let next = frames.next();
+                decode_ns += t.elapsed().as_nanos() as u64;
+                match next {
+                    None => break,
+                    Some(Ok(f)) => {
+                        let keep = seen % every == 0;
+                        seen += 1;
+                        if keep && ftx.send(f).is_err() {
+                            break;
+                        }
                     }
-                    seen += 1;
-                }
-                Some(Err(e)) => {
-                    stop = Some(anyhow::Error::new(e));
-                    break;
-                }
-            }
-        }
-        times.decode += t0.elapsed().as_nanos() as u64;
-        if pending.is_empty() {
-            break;
-        }
-        let results: Vec<(crate::Result<FrameResult>, StageTimes)> = pending
-            .par_iter()
-            .map(|f| {
-                let mut t = StageTimes::default();
-                let r = analyze_frame(f, &cfg.options, &mut t);
-                on_frame();
-                (r, t)
-            })
-            .collect();
-        let t1 = Instant::now();
-        for ((r, t), f) in results.into_iter().zip(pending.iter()) {
-            times.add(&t);
-            match r {
-                Ok(r) => {
-                    analysed += 1;
-                    contacts += f.contact_count() as u64;
-                    warnings.extend(r.warnings.iter().map(|w| format!("{}: {w}", path.display())));
-                    acc.push(&r);
-                    buffers.push(&r);
-                    if let Some(w) = scene.as_mut() {
-                        w.write_scene(r.row.time, &crate::scene::cell_scene(&r))?;
+                    Some(Err(e)) => {
+                        stop = Some(anyhow::Error::new(e));
+                        break;
                     }
                 }
-                Err(e) => warnings.push(format!("{}: frame {} skipped: {e}", path.display(), f.index())),
+                t = Instant::now();
             }
-        }
-        if buffers.rows() >= FLUSH_ROWS {
+            drop(ftx);
+            let mut damage: Vec<String> = frames.damage().iter().map(|d| d.to_string()).collect();
+            if frames.incomplete_frames() > 0 {
+                damage.push(format!("{} incomplete frame(s) skipped", frames.incomplete_frames()));
+            }
+            Decoded { damage, stop, decode_ns }
+        });
+        let (rtx, rrx) = std::sync::mpsc::sync_channel::<Batch>(2);
+        let meta_w = meta.clone();
+        let writer = s.spawn(move || -> anyhow::Result<Written> {
+            let mut buffers = RunBuffers::new(meta_w.clone(), cfg.with_grains);
+            let mut w = Written { acc: SummaryAcc::new(meta_w, cfg.window, cfg.options), warnings: Vec::new(), analysed: 0, contacts: 0, times: StageTimes::default() };
+            let mut scene = scene;
+            for results in rrx {
+                let t1 = Instant::now();
+                for (r, t, index, nc) in results {
+                    w.times.add(&t);
+                    match r {
+                        Ok(r) => {
+                            w.analysed += 1;
+                            w.contacts += nc as u64;
+                            w.warnings.extend(r.warnings.iter().map(|m| format!("{}: {m}", path.display())));
+                            w.acc.push(&r);
+                            buffers.push(&r);
+                            if let Some(sc) = scene.as_mut() {
+                                sc.write_scene(r.row.time, &crate::scene::cell_scene(&r))?;
+                            }
+                        }
+                        Err(e) => w.warnings.push(format!("{}: frame {index} skipped: {e}", path.display())),
+                    }
+                }
+                if buffers.rows() >= FLUSH_ROWS {
+                    sinks.flush(&mut buffers)?;
+                }
+                w.times.tables += t1.elapsed().as_nanos() as u64;
+            }
+            let t1 = Instant::now();
             sinks.flush(&mut buffers)?;
+            if let Some(sc) = scene {
+                sc.finish().context("cannot finish the scene file")?;
+            }
+            w.times.tables += t1.elapsed().as_nanos() as u64;
+            Ok(w)
+        });
+        let mut pending: Vec<Frame> = Vec::with_capacity(batch);
+        loop {
+            pending.clear();
+            match frx.recv() {
+                Ok(f) => pending.push(f),
+                Err(_) => break,
+            }
+            while pending.len() < batch {
+                match frx.recv() {
+                    Ok(f) => pending.push(f),
+                    Err(_) => break,
+                }
+            }
+            let results: Batch = pending
+                .par_iter()
+                .map(|f| {
+                    let mut t = StageTimes::default();
+                    let r = analyze_frame(f, &cfg.options, &mut t);
+                    on_frame();
+                    (r, t, f.index(), f.contact_count())
+                })
+                .collect();
+            if rtx.send(results).is_err() {
+                break; // the table thread failed: its error is reported below
+            }
         }
-        times.tables += t1.elapsed().as_nanos() as u64;
-        if stop.is_some() {
-            break;
-        }
-    }
-    if let Some(w) = scene {
-        w.finish().context("cannot finish the scene file")?;
-    }
-    let t1 = Instant::now();
-    sinks.flush(&mut buffers)?;
-    times.tables += t1.elapsed().as_nanos() as u64;
-    let mut damage: Vec<String> = frames.damage().iter().map(|d| d.to_string()).collect();
-    if frames.incomplete_frames() > 0 {
-        damage.push(format!("{} incomplete frame(s) skipped", frames.incomplete_frames()));
-    }
-    if let Some(e) = stop {
+        drop(rtx);
+        drop(frx);
+        let decoded = decoder.join().expect("decoder thread panicked");
+        let written = writer.join().expect("table thread panicked")?;
+        Ok((decoded, written))
+    })?;
+    let Written { acc, mut warnings, analysed, contacts, mut times } = written;
+    times.decode += decoded.decode_ns;
+    let mut damage = decoded.damage;
+    if let Some(e) = decoded.stop {
         if analysed == 0 && damage.is_empty() {
             return Err(e.context(format!("{}: no frame could be analysed", path.display())));
         }

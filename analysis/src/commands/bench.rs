@@ -31,6 +31,10 @@ pub struct BenchResult {
     pub cells_per_frame: f64,
     pub wall_seconds: f64,
     pub contacts_per_second: f64,
+    /// User + system CPU seconds of the process during the analysis (from /proc/self/stat), and
+    /// contacts per CPU second: robust against other load on the machine.
+    pub cpu_seconds: Option<f64>,
+    pub contacts_per_cpu_second: Option<f64>,
     /// (stage, CPU ns per contact, share of CPU time).
     pub stages: Vec<(String, f64, f64)>,
     pub mcap_bytes: u64,
@@ -65,6 +69,16 @@ fn frames_for(args: &BenchArgs) -> anyhow::Result<Vec<Frame>> {
         }
     }
     Ok(out)
+}
+
+/// User + system CPU time of this process [s] (Linux /proc/self/stat; None elsewhere).
+fn process_cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = &s[s.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // fields after the command: state(0) … utime(11) stime(12), in clock ticks (USER_HZ = 100)
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 /// Entry point of `cells bench`.
@@ -114,9 +128,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         scene: None,
     };
     let out = dir.join("tables");
+    let cpu0 = process_cpu_seconds();
     let t0 = Instant::now();
     let (summary, outcomes) = pool.install(|| analyze_files(&[mcap.clone()], &out, &cfg, false))?;
     let wall = t0.elapsed().as_secs_f64();
+    let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
     let o = outcomes.into_iter().next().flatten().context("the benchmark run failed")?;
     let s = &summary.runs[0];
     let mut times = StageTimes::default();
@@ -132,6 +148,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         cells_per_frame: cells as f64 / o.frames as f64,
         wall_seconds: wall,
         contacts_per_second: c / wall,
+        cpu_seconds: cpu,
+        contacts_per_cpu_second: cpu.map(|t| c / t),
         stages: times.stages().iter().map(|&(n, t)| (n.to_string(), t as f64 / c, t as f64 / total as f64)).collect(),
         mcap_bytes,
     };
@@ -143,6 +161,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             r.frames, r.grains_per_frame, r.contacts_per_frame, r.cells_per_frame, r.threads
         );
         println!("end to end: {:.3} s wall, {:.2} M contacts/s (MCAP {:.1} MB)", r.wall_seconds, r.contacts_per_second / 1e6, mcap_bytes as f64 / 1e6);
+        if let (Some(t), Some(r)) = (r.cpu_seconds, r.contacts_per_cpu_second) {
+            println!("CPU: {t:.3} s user+sys, {:.2} M contacts per CPU second", r / 1e6);
+        }
         println!("{:<10} {:>12} {:>8}", "stage", "CPU ns/contact", "share");
         for (n, ns, sh) in &r.stages {
             println!("{:<10} {:>12.1} {:>7.1}%", n, ns, 100.0 * sh);
