@@ -57,6 +57,7 @@ pub fn fig15(s: &Stats, out: &Path) -> Drawn {
         let (y0, y1) = (m.y_range[0] * sc, m.y_range[1] * sc);
         let mut chart = ChartBuilder::on(&main)
             .margin(10)
+            .caption(format!("{} steady-state cells (k ≥ 4); colour: relative frequency", m.cells), (FONT, style::LEGEND))
             .x_label_area_size(48)
             .y_label_area_size(78)
             .build_cartesian_2d(m.x_range[0]..m.x_range[1], y0..y1)
@@ -80,20 +81,10 @@ pub fn fig15(s: &Stats, out: &Path) -> Drawn {
                 let y = y0 + iy as f64 * dy;
                 Rectangle::new([(x, y), (x + dx, y + dy)], viridis(m.freq[iy * m.nx + ix] / fmax).filled())
             }))
-            .map_err(FigError::plot)?
-            .label(format!("cells ({} in range)", m.cells))
-            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], viridis(0.7).filled()));
-        chart
-            .configure_series_labels()
-            .label_font((FONT, style::LEGEND))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(150, 150, 150))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
             .map_err(FigError::plot)?;
         // Colour bar: relative frequency 0 … max.
         let mut cb = ChartBuilder::on(&bar)
-            .margin_top(10)
+            .margin_top(40)
             .margin_bottom(58)
             .margin_right(50)
             .y_label_area_size(0)
@@ -109,7 +100,8 @@ pub fn fig15(s: &Stats, out: &Path) -> Drawn {
             Rectangle::new([(0.0, a), (1.0, b)], viridis((i as f64 + 0.5) / steps as f64).filled())
         }))
         .map_err(FigError::plot)?;
-        root.draw(&Text::new("relative frequency", (648, 500), (FONT, 14))).map_err(FigError::plot)?;
+        let vert = (FONT, 15).into_font().transform(FontTransform::Rotate270);
+        root.draw(&Text::new("relative frequency", (742, 330), vert)).map_err(FigError::plot)?;
         root.present().map_err(FigError::plot)?;
         Ok(1)
     };

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::style::{self, colour, FONT};
 use super::FigError;
@@ -84,6 +85,10 @@ fn marker<DB: DrawingBackend>(chart: &mut ChartContext<'_, DB, Cartesian2d<plott
     .map_err(FigError::plot)
 }
 
+fn trim(s: String) -> String {
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+}
+
 /// Draw one panel on an area; returns the number of series drawn.
 pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<usize, FigError> {
     let tx = |x: f64| if p.x_log { x.log10() } else { x };
@@ -102,8 +107,12 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) 
         b.caption(&p.title, (FONT, style::TITLE));
     }
     let mut chart = b.build_cartesian_2d(x0..x1, y0..y1).map_err(FigError::plot)?;
-    let fmt_log = |v: &f64| style::tick(10f64.powf(*v));
-    let fmt_lin = |v: &f64| style::tick(*v);
+    // Tick labels: decimals from the tick step (≈ span/6); a log axis is labelled at the data
+    // x values (drawn below), not at plotters' linear key points of log10 x.
+    let decimals = |span: f64| (-(span / 6.0).log10().floor()).clamp(0.0, 8.0) as usize;
+    let (dx, dy) = (decimals(x1 - x0), decimals(y1 - y0));
+    let fmt_x = |v: &f64| if p.x_log { String::new() } else { trim(format!("{v:.dx$}")) };
+    let fmt_y = |v: &f64| trim(format!("{v:.dy$}"));
     chart
         .configure_mesh()
         .x_desc(p.x_label.as_str())
@@ -112,8 +121,8 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) 
         .label_style((FONT, style::TICK))
         .x_labels(6)
         .y_labels(6)
-        .x_label_formatter(if p.x_log { &fmt_log } else { &fmt_lin })
-        .y_label_formatter(&fmt_lin)
+        .x_label_formatter(&fmt_x)
+        .y_label_formatter(&fmt_y)
         .light_line_style(RGBColor(235, 235, 235))
         .bold_line_style(RGBColor(215, 215, 215))
         .draw()
@@ -153,6 +162,19 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) 
             marker(&mut chart, s, &pts, c)?;
         }
         n += 1;
+    }
+    if p.x_log {
+        let mut ticks: Vec<f64> = p.series.iter().filter(|s| !s.dashed).flat_map(|s| s.points.iter().map(|q| q.0)).filter(|x| x.is_finite() && *x > 0.0).collect();
+        ticks.sort_unstable_by(f64::total_cmp);
+        ticks.dedup();
+        let base = area.get_base_pixel();
+        for t in ticks {
+            let (px, py) = chart.backend_coord(&(t.log10(), y0));
+            let (px, py) = (px - base.0, py - base.1);
+            area.draw(&PathElement::new(vec![(px, py), (px, py + 5)], BLACK.stroke_width(1))).map_err(FigError::plot)?;
+            let font = TextStyle::from((FONT, style::TICK).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
+            area.draw(&Text::new(style::tick(t), (px, py + 8), font)).map_err(FigError::plot)?;
+        }
     }
     if p.legend && p.series.iter().any(|s| !s.label.is_empty()) {
         chart

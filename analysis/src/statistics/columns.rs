@@ -131,19 +131,41 @@ fn read(path: &Path, cols: &[String]) -> Result<DataFrame, StatsError> {
     ParquetReader::new(file).with_columns(Some(cols.to_vec())).finish().map_err(perr(path))
 }
 
+/// A numeric column as a Vec, nulls replaced by `null` (fast path: no nulls → one copy per
+/// chunk).
+fn numeric<T>(ca: &ChunkedArray<T>, null: T::Native) -> Vec<T::Native>
+where
+    T: PolarsNumericType,
+{
+    if ca.null_count() == 0 {
+        let mut v = Vec::with_capacity(ca.len());
+        for arr in ca.downcast_iter() {
+            v.extend_from_slice(arr.values().as_slice());
+        }
+        v
+    } else {
+        ca.iter().map(|x| x.unwrap_or(null)).collect()
+    }
+}
+
+fn cast(df: &DataFrame, name: &str, dt: DataType, path: &Path) -> Result<Column, StatsError> {
+    let c = df.column(name).map_err(perr(path))?;
+    if c.dtype() == &dt { Ok(c.clone()) } else { c.cast(&dt).map_err(perr(path)) }
+}
+
 fn f64s(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<f64>, StatsError> {
-    let c = df.column(name).map_err(perr(path))?.cast(&DataType::Float64).map_err(perr(path))?;
-    Ok(c.f64().map_err(perr(path))?.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    let c = cast(df, name, DataType::Float64, path)?;
+    Ok(numeric(c.f64().map_err(perr(path))?, f64::NAN))
 }
 
 fn u64s(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<u64>, StatsError> {
-    let c = df.column(name).map_err(perr(path))?.cast(&DataType::UInt64).map_err(perr(path))?;
-    Ok(c.u64().map_err(perr(path))?.iter().map(|v| v.unwrap_or(0)).collect())
+    let c = cast(df, name, DataType::UInt64, path)?;
+    Ok(numeric(c.u64().map_err(perr(path))?, 0))
 }
 
 fn u32s(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<u32>, StatsError> {
-    let c = df.column(name).map_err(perr(path))?.cast(&DataType::UInt32).map_err(perr(path))?;
-    Ok(c.u32().map_err(perr(path))?.iter().map(|v| v.unwrap_or(0)).collect())
+    let c = cast(df, name, DataType::UInt32, path)?;
+    Ok(numeric(c.u32().map_err(perr(path))?, 0))
 }
 
 fn run_index(df: &DataFrame, path: &Path, runs: &mut Runs) -> Result<Vec<u32>, StatsError> {

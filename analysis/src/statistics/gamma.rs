@@ -86,7 +86,9 @@ pub fn mle(x: &[f64]) -> Result<KGamma, StatsError> {
 
 /// Log-likelihood ℓ(k, θ) = (k−1) Σ ln x − Σ x/θ − n k ln θ − n ln Γ(k).
 pub fn log_likelihood(g: &KGamma, x: &[f64]) -> f64 {
-    x.iter().map(|&v| g.ln_pdf(v)).sum()
+    let (sl, sx) = x.iter().fold((0.0, 0.0), |(a, b), &v| (a + v.ln(), b + v));
+    let n = x.len() as f64;
+    (g.k - 1.0) * sl - sx / g.theta - n * g.k * g.theta.ln() - n * ln_gamma(g.k)
 }
 
 /// Observed Fisher information −∂²ℓ at (k, θ), as [[I_kk, I_kθ], [I_kθ, I_θθ]].

@@ -117,7 +117,11 @@ pub fn mle(x: &[f64]) -> Result<Weibull, StatsError> {
 
 /// Log-likelihood ℓ(m, λ) = n ln m − n m ln λ + (m−1) Σ ln x − Σ (x/λ)^m.
 pub fn log_likelihood(w: &Weibull, x: &[f64]) -> f64 {
-    x.iter().map(|&v| w.ln_pdf(v)).sum()
+    let (sl, sp) = x.iter().fold((0.0, 0.0), |(a, b), &v| {
+        let t = (v / w.lambda).ln();
+        (a + t, b + (w.m * t).exp())
+    });
+    x.len() as f64 * (w.m / w.lambda).ln() + (w.m - 1.0) * sl - sp
 }
 
 /// Observed Fisher information −∂²ℓ at (m, λ), as [[I_mm, I_mλ], [I_mλ, I_λλ]], with
