@@ -20,6 +20,8 @@ pub enum Command {
     Record(RecordArgs),
     /// Time the reference workload on a benchmark scene (particle-steps per second).
     Bench(BenchArgs),
+    /// Run the grid N × μ × replicates (locally, as a Slurm array, or one point with --task).
+    Campaign(CampaignArgs),
 }
 
 /// `sim record`: the config is the preset, then `--config` merged over it, then the flags.
@@ -113,4 +115,48 @@ mod tests {
         let Command::Bench(b) = cli.command else { panic!() };
         assert_eq!((b.steps, b.threads, b.json), (2000, 1, false));
     }
+}
+
+/// `sim campaign`: the grid of runs behind the paper's figures.
+#[derive(Debug, Args)]
+pub struct CampaignArgs {
+    /// Campaign directory: manifest.json, one recording per run, logs/.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Preset of every run.
+    #[arg(long, value_enum, default_value_t = Preset::Quick)]
+    pub preset: Preset,
+    /// TOML config merged over the preset for every run.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Polygon sides N, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [5u32, 6, 13, 64])]
+    pub sides: Vec<u32>,
+    /// Friction coefficients μ, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.01f64, 0.1, 0.5, 1.0, 10.0])]
+    pub mu: Vec<f64>,
+    /// Replicates per (N, μ), each with its own seed.
+    #[arg(long, default_value_t = 5)]
+    pub replicates: u32,
+    /// Base seed; each run's seed is a hash of (seed, N, μ, replicate), recorded in the manifest.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Grain count of every run (default: the preset's).
+    #[arg(long, value_name = "P")]
+    pub particles: Option<u32>,
+    /// Engine threads per run.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Runs at once (local), or the Slurm array throttle (0: none).
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// Write a Slurm job-array script and the manifest instead of running.
+    #[arg(long)]
+    pub slurm: bool,
+    /// Run only grid point K of DIR/manifest.json (what each local job and array task runs).
+    #[arg(long, value_name = "K")]
+    pub task: Option<usize>,
+    /// Print the outcome as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
 }

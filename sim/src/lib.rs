@@ -12,6 +12,7 @@ pub mod world;
 pub use world::{SimError, World};
 
 // Protocol, config, CLI and recording (owned by the protocol helper).
+pub mod campaign;
 pub mod cli;
 pub mod commands;
 pub mod config;
