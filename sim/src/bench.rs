@@ -1,6 +1,14 @@
 //! The reference workload of `../shared/bench/README.md`: a settled pile in a box (floor y = 0,
 //! side walls x = ±0.20 m, lid at 1.2 m), gravity 9.81 m/s², ρ = 2830 kg/m², μ = 0.5,
 //! Y = 1e9 N/m, Δt = 2e-6 s, timed after load, reported as particle-steps per second.
+//!
+//! The shared "settled" scenes are not at rest under this contact law: their grains overlap by
+//! up to 96 % (N = 6) / 66 % (N = 64) of the smaller grain's area, i.e. contact forces of ~1e7
+//! grain weights at Y = 1e9 N/m, and integrating them as given blows the pile apart in the first
+//! step. Loading therefore includes an untimed preparation, [`World::relax_overlaps`] (FIRE
+//! minimisation under gravity until every overlap is below [`BENCH_RELAX_TARGET`] of the smaller
+//! grain, the overlap level of a settled pile at Y = 1e9 N/m; ~5000 steps, ~10 s), which leaves
+//! the pile in place and at rest; the timed steps then integrate a settled pile.
 
 use crate::world::{BoxWalls, GrainInit, MaterialParams, SimError, World, WorldConfig};
 use std::path::Path;
@@ -38,6 +46,11 @@ pub fn load_scene(path: impl AsRef<Path>) -> Result<Vec<(f64, f64, f64, f64)>, B
     Ok(out)
 }
 
+/// Largest overlap (fraction of the smaller grain's area) left by the bench preparation.
+pub const BENCH_RELAX_TARGET: f64 = 1e-4;
+/// Maximum number of preparation steps.
+pub const BENCH_RELAX_MAX_STEPS: usize = 20_000;
+
 /// Result of [`run_bench`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchReport {
@@ -49,6 +62,14 @@ pub struct BenchReport {
     pub particle_steps_per_s: f64,
     /// Contacts (grain–grain + grain–wall) after the last step.
     pub contacts: usize,
+    /// CPU seconds of the process (all threads) during the stepping, where the OS reports it
+    /// (Linux `/proc/self/stat`); on a machine shared with other jobs `particle_steps_per_s`
+    /// understates the engine, and grains × steps / cpu_seconds × threads bounds it.
+    pub cpu_seconds: Option<f64>,
+    /// Untimed preparation steps (see the module docs).
+    pub relax_steps: usize,
+    /// Wall-clock seconds of the preparation.
+    pub relax_seconds: f64,
 }
 
 /// The world of the reference workload for a scene as `sides`-gons.
@@ -69,11 +90,19 @@ pub fn bench_world(scene: &[(f64, f64, f64, f64)], sides: u32, threads: usize) -
 pub fn run_bench(scene: &Path, sides: u32, steps: usize, threads: usize) -> Result<BenchReport, BenchError> {
     let s = load_scene(scene)?;
     let mut w = bench_world(&s, sides, threads)?;
+    let t_relax = Instant::now();
+    let relax_steps = w.relax_overlaps(BENCH_RELAX_TARGET, BENCH_RELAX_MAX_STEPS)?;
+    let relax_seconds = t_relax.elapsed().as_secs_f64();
+    let c0 = process_cpu_seconds();
     let t0 = Instant::now();
     for _ in 0..steps {
         w.step()?;
     }
     let seconds = t0.elapsed().as_secs_f64();
+    let cpu_seconds = match (c0, process_cpu_seconds()) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
     let st = w.contact_stats();
     Ok(BenchReport {
         grains: w.grain_count(),
@@ -81,7 +110,22 @@ pub fn run_bench(scene: &Path, sides: u32, steps: usize, threads: usize) -> Resu
         seconds,
         particle_steps_per_s: (w.grain_count() * steps) as f64 / seconds,
         contacts: (st.contacts + st.wall_contacts) as usize,
+        cpu_seconds,
+        relax_steps,
+        relax_seconds,
     })
+}
+
+/// User + system CPU time of this process [s] from `/proc/self/stat` (fields 14 and 15, in
+/// clock ticks of USER_HZ = 100 on Linux); `None` where unavailable.
+pub fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // the command name (field 2) is parenthesised and may contain spaces
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
 }
 
 #[cfg(test)]
@@ -97,5 +141,18 @@ mod tests {
         assert_eq!(s, vec![(0.1, 0.2, 0.0025, 1.0), (-0.1, 0.05, 0.005, -2.0)]);
         std::fs::write(&p, "0.1 0.2 x 1.0\n").unwrap();
         assert!(matches!(load_scene(&p), Err(BenchError::Parse { line: 1, .. })));
+    }
+
+    #[test]
+    fn cpu_time_is_readable_and_grows() {
+        if let Some(a) = process_cpu_seconds() {
+            let mut x = 0u64;
+            let t = Instant::now();
+            while t.elapsed().as_secs_f64() < 0.05 {
+                x = x.wrapping_add(std::hint::black_box(1));
+            }
+            let b = process_cpu_seconds().unwrap();
+            assert!(b >= a && x > 0);
+        }
     }
 }

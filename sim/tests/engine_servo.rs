@@ -56,31 +56,35 @@ fn servo_walls_converge_to_target_pressure() {
         w.set_wall_control(wall, WallControl::Servo { pressure: p0 });
     }
     w.set_wall_control(Wall::Bottom, WallControl::Velocity(1.0)); // ignored: the floor is fixed
-    let mut converged_at = None;
-    for chunk in 0..100 {
-        let mut mean = [0.0; 3];
-        let n = 2000;
+    let servo = [Wall::Left, Wall::Right, Wall::Top];
+    let window = |w: &mut World, n: usize| {
+        let mut mean = [0.0; 4]; // left, right, top, bottom
         for _ in 0..n {
             w.step().unwrap();
-            for (k, wall) in [Wall::Left, Wall::Right, Wall::Top].iter().enumerate() {
+            for (k, wall) in servo.iter().chain(&[Wall::Bottom]).enumerate() {
                 mean[k] += w.wall_pressure(*wall) / n as f64;
             }
         }
-        if mean.iter().all(|m| (m - p0).abs() < 0.01 * p0) {
-            converged_at = Some((chunk, mean));
-            break;
-        }
+        mean
+    };
+    // converged: two consecutive windows of 2000 steps with every servo wall within 1 % of P0
+    let mut hits = 0;
+    let mut chunks = 0;
+    while hits < 2 {
+        let m = window(&mut w, 2000);
+        chunks += 1;
+        hits = if m[..3].iter().all(|p| (p - p0).abs() < 0.01 * p0) { hits + 1 } else { 0 };
+        assert!(chunks < 100, "servo did not converge to within 1 % in 200 000 steps: {m:?}");
     }
-    let (chunk, mean) = converged_at.expect("servo did not converge to within 1 % in 200 000 steps");
     assert_eq!(w.wall_position(Wall::Bottom), 0.0);
     assert_eq!(w.wall_velocity(Wall::Bottom), 0.0);
-    // the packing is now confined: the floor carries p0 too (no gravity), within 2 %
-    let mut fb = 0.0;
-    for _ in 0..2000 {
-        w.step().unwrap();
-        fb += w.wall_pressure(Wall::Bottom) / 2000.0;
+    // held: over a further window the servo walls stay within 1 % of P0, and the fixed floor
+    // balances the top wall (no gravity: equal force on equal width) within 1 % of P0
+    let m = window(&mut w, 10_000);
+    for k in 0..3 {
+        assert!((m[k] - p0).abs() < 0.01 * p0, "{:?} at {} N/m (after {chunks} windows)", servo[k], m[k]);
     }
-    assert!((fb - p0).abs() < 0.02 * p0, "floor pressure {fb} (servo walls {mean:?} after {chunk} chunks)");
+    assert!((m[3] - m[2]).abs() < 0.01 * p0, "floor {} vs top {}", m[3], m[2]);
     assert!(w.contact_stats().max_overlap < 0.01);
 }
 

@@ -1,9 +1,9 @@
 //! Angles: wrapping and a cheap `atan2` with a bounded error.
 //!
-//! [`fast_atan2`] is used only to *choose* which edges of a polygon can touch its neighbour
-//! (see [`super::overlap`]); the choice is widened by [`SELECT_MARGIN`], which exceeds the
-//! approximation error by two orders of magnitude, so the result of the overlap computation is
-//! exact whatever the approximation error.
+//! [`fast_atan2`] is used only to *locate* the vertex of a polygon nearest a direction (the
+//! result is then checked against both neighbours, see [`super::overlap`]), so its small error
+//! never changes the overlap. [`SELECT_MARGIN`] widens the angular window of the edge selection
+//! against rounding.
 
 use std::f64::consts::PI;
 

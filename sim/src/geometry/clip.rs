@@ -158,8 +158,9 @@ pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
     let (mut qx, mut qy, mut owner) = (p.x[f], p.y[f], p.o[f]);
     let (mut prx, mut pry) = (0.0, 0.0); // previous vertex relative to q
     let mut cap2 = 0.0;
-    for step in 1..=n {
-        let k = (f + step) % n;
+    let mut k = f;
+    for _ in 0..n {
+        k = if k + 1 == n { 0 } else { k + 1 };
         let (rx, ry) = (p.x[k] - qx, p.y[k] - qy);
         cap2 += prx * ry - pry * rx;
         if is_point(k) {

@@ -45,8 +45,9 @@ pub fn halfplane_overlap(
         [rc * u[0] - rs * u[1], rs * u[0] + rc * u[1]]
     };
     let depth = |v: [f64; 2]| v[0] * n[0] + v[1] * n[1] + sc;
-    let kf = ((normal_angle - theta) * nv as f64 / (2.0 * PI)).round();
-    let kstar = (kf as i64).rem_euclid(nv as i64) as usize;
+    // nearest vertex to n: round((φ_n − θ)·N/2π) mod N, with φ_n − θ ∈ [−3π, 3π]
+    let x = (normal_angle - theta) * (nv as f64 / (2.0 * PI)) + (2 * nv) as f64 + 0.5;
+    let kstar = (x as usize) % nv;
     if depth(rel(kstar)) <= 0.0 {
         return None;
     }

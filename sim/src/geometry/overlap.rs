@@ -14,11 +14,16 @@
 //! Ã = conv{c_A, v_klo, …, v_khi+1} = A ∩ sector satisfies A ∩ L ⊂ Ã ⊂ A, hence
 //! Ã ∩ B̃ = A ∩ B exactly, as long as the fan is convex (chain span ≤ π; otherwise the whole
 //! polygon is used). The fan's two radii are labelled artificial and never produce contact
-//! points. The window uses [`fast_atan2`] widened by [`SELECT_MARGIN`], so it is conservative.
+//! points. The window is applied with dot products against cos(β + m), the margin
+//! m = [`super::angle::SELECT_MARGIN`] making it conservative against rounding; a separating-axis
+//! test along the line of centres (the supports of both polygons) rejects most near misses
+//! before any clipping.
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 
-use super::angle::{fast_atan2, SELECT_MARGIN};
+use super::angle::fast_atan2;
+#[cfg(test)]
+use super::angle::SELECT_MARGIN;
 use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
 use super::shape::UnitPolygon;
 use std::f64::consts::PI;
@@ -57,44 +62,119 @@ pub enum Chain {
     Range { start: usize, edges: usize },
 }
 
+/// cos and sin of [`SELECT_MARGIN`].
+const COS_MARGIN: f64 = 0.999_999_500_000_041_7;
+const SIN_MARGIN: f64 = 0.000_999_999_833_333_341_7;
+
+/// The chain of a polygon facing its neighbour, and its support h(d̂) = max_k r·u_k·d̂ along the
+/// direction d̂ to the neighbour (the polygon's extent towards it; r where not computed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Facing {
+    pub chain: Chain,
+    pub support: f64,
+    /// Index of the vertex nearest the direction d̂ (0 where not computed).
+    pub nearest: usize,
+}
+
+/// Polygons with at most this many sides are clipped whole (their chains would save little),
+/// with the clip edges ordered from the one facing the other polygon.
+pub const SMALL_POLYGON: usize = 8;
+
 /// Select the chain of polygon `p` facing a circle of radius `r_other` whose centre is at offset
-/// `dir` (length `d`) from p's centre (module docs).
-pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> Chain {
-    let n = p.unit.dirs.len();
+/// `dir` (length `d`) from p's centre (module docs). The window ψ ± β is applied without
+/// angles: a vertex direction u_k lies in it iff u_k·d̂ ≥ cos(β + margin), with cos β from the
+/// circle geometry; polygons of at most [`SMALL_POLYGON`] sides are used whole (brute-force
+/// support); for larger N the vertex nearest d̂ is found by
+/// [`fast_atan2`] (checked against its two neighbours) otherwise.
+pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> Facing {
+    let dirs = &p.unit.dirs;
+    let n = dirs.len();
+    let full = Facing { chain: Chain::Full, support: p.r, nearest: 0 };
     if d <= r_other {
-        return Chain::Full;
+        return full;
     }
     let rs = p.r;
+    let inv_d = 1.0 / d;
+    let (ux, uy) = (dir[0] * inv_d, dir[1] * inv_d);
+    // d̂ in the polygon's own frame
+    let (c, s) = (p.cs[0], p.cs[1]);
+    let (lx, ly) = (ux * c + uy * s, uy * c - ux * s);
+    let dot = |k: usize| dirs[k][0] * lx + dirs[k][1] * ly;
+    if n <= SMALL_POLYGON {
+        let mut k0 = 0;
+        let mut best = dot(0);
+        for k in 1..n {
+            let v = dot(k);
+            if v > best {
+                best = v;
+                k0 = k;
+            }
+        }
+        return Facing { chain: Chain::Full, support: rs * best, nearest: k0 };
+    }
     let c2 = d * d - r_other * r_other;
-    let beta = if c2 <= rs * rs {
-        fast_atan2(r_other, c2.sqrt())
+    let (cb, sb) = if c2 <= rs * rs {
+        (c2.sqrt() * inv_d, r_other * inv_d)
     } else {
         let ca = ((rs * rs + c2) / (2.0 * rs * d)).clamp(-1.0, 1.0);
-        fast_atan2((1.0 - ca * ca).max(0.0).sqrt(), ca)
-    } + SELECT_MARGIN;
-    let psi = fast_atan2(dir[1], dir[0]) - p.theta;
-    let inv_pitch = n as f64 / (2.0 * PI);
-    let lo = ((psi - beta) * inv_pitch).floor();
-    let hi = ((psi + beta) * inv_pitch).floor();
-    let edges = (hi - lo) as usize + 1;
-    if 2 * edges > n || !lo.is_finite() {
-        return Chain::Full;
+        (ca, (1.0 - ca * ca).max(0.0).sqrt())
+    };
+    let cos_w = cb * COS_MARGIN - sb * SIN_MARGIN; // cos(β + margin)
+    if cos_w <= 0.0 {
+        return full;
     }
-    let start = (lo as i64).rem_euclid(n as i64) as usize;
-    Chain::Range { start, edges }
+    let next = |k: usize| if k + 1 == n { 0 } else { k + 1 };
+    let prev = |k: usize| if k == 0 { n - 1 } else { k - 1 };
+    let (k0, best) = {
+        let x = fast_atan2(ly, lx) * (n as f64 / (2.0 * PI)) + (2 * n) as f64 + 0.5;
+        let mut k0 = (x as usize) % n;
+        let mut best = dot(k0);
+        for k in [prev(k0), next(k0)] {
+            let v = dot(k);
+            if v > best {
+                best = v;
+                k0 = k;
+            }
+        }
+        (k0, best)
+    };
+    let support = rs * best;
+    let (lo, edges) = if best < cos_w {
+        // the window lies within one of the two edges at k0
+        (prev(k0), 2)
+    } else {
+        let (mut lo, mut hi, mut count) = (k0, k0, 1);
+        while count < n && dot(prev(lo)) >= cos_w {
+            lo = prev(lo);
+            count += 1;
+        }
+        while count < n && dot(next(hi)) >= cos_w {
+            hi = next(hi);
+            count += 1;
+        }
+        (prev(lo), count + 1)
+    };
+    if 2 * edges > n {
+        return Facing { chain: Chain::Full, support, nearest: k0 };
+    }
+    Facing { chain: Chain::Range { start: lo, edges }, support, nearest: k0 }
 }
 
 /// Write the fan (or the whole polygon) of `p` into `out`, in coordinates relative to `origin`,
 /// labelling real edges with `owner`.
-fn build_fan(p: &PolygonRef<'_>, chain: Chain, origin: [f64; 2], owner: u8, out: &mut ClipPoly) {
+fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &mut ClipPoly) {
+    let chain = f.chain;
     let n = p.unit.dirs.len();
     let (ox, oy) = (p.c[0] - origin[0], p.c[1] - origin[1]);
     let (rc, rs) = (p.r * p.cs[0], p.r * p.cs[1]);
     out.clear();
     match chain {
         Chain::Full => {
+            // start one vertex before the one facing the neighbour, so that the facing edges
+            // come first when this polygon supplies the clip lines
             out.ensure(n);
-            for u in &p.unit.dirs {
+            let start = if f.nearest == 0 { n - 1 } else { f.nearest - 1 };
+            for u in p.unit.dirs[start..].iter().chain(&p.unit.dirs[..start]) {
                 out.push(ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1], owner);
             }
         }
@@ -126,11 +206,15 @@ pub fn polygon_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) 
         return None;
     }
     let d = d2.sqrt();
-    let ca = select_chain(a, [dx, dy], d, b.r);
-    let cb = select_chain(b, [-dx, -dy], d, a.r);
+    let fa = select_chain(a, [dx, dy], d, b.r);
+    let fb = select_chain(b, [-dx, -dy], d, a.r);
+    // separating axis along the line of centres
+    if fa.support + fb.support <= d {
+        return None;
+    }
     let [w0, w1] = &mut s.work;
-    build_fan(a, ca, a.c, OWNER_A, w0);
-    build_fan(b, cb, a.c, OWNER_B, &mut s.clip);
+    build_fan(a, &fa, a.c, OWNER_A, w0);
+    build_fan(b, &fb, a.c, OWNER_B, &mut s.clip);
     let clip = &s.clip;
     let m = clip.len;
     let (mut cur, mut nxt) = (w0, w1);
@@ -160,12 +244,32 @@ mod tests {
         let r = 0.0025;
         let a = PolygonRef::new(&u, [0.0, 0.0], r, 0.3);
         let d = 2.0 * r * (PI / 64.0).cos() - 1e-6;
-        match select_chain(&a, [d, 0.0], d, r) {
+        match select_chain(&a, [d, 0.0], d, r).chain {
             Chain::Range { edges, .. } => assert!(edges <= 5, "{edges} edges"),
             Chain::Full => panic!("full polygon for a light contact"),
         }
         // deep overlap of a small grain: centre inside the other's circumcircle
-        assert_eq!(select_chain(&a, [0.001, 0.0], 0.001, r), Chain::Full);
+        assert_eq!(select_chain(&a, [0.001, 0.0], 0.001, r).chain, Chain::Full);
+    }
+
+    #[test]
+    fn margin_constants() {
+        assert!((COS_MARGIN - SELECT_MARGIN.cos()).abs() < 1e-16);
+        assert!((SIN_MARGIN - SELECT_MARGIN.sin()).abs() < 1e-16);
+    }
+
+    #[test]
+    fn support_is_the_polygon_extent() {
+        for n in [5u32, 6, 13, 64] {
+            let u = UnitPolygon::new(n);
+            let a = PolygonRef::new(&u, [0.0, 0.0], 1.0, 0.4);
+            for k in 0..50 {
+                let phi = 0.13 * k as f64;
+                let f = select_chain(&a, [1.8 * phi.cos(), 1.8 * phi.sin()], 1.8, 1.0);
+                let exact = u.vertices([0.0, 0.0], 1.0, 0.4).iter().map(|v| v[0] * phi.cos() + v[1] * phi.sin()).fold(f64::MIN, f64::max);
+                assert!((f.support - exact).abs() < 1e-12, "N={n} phi={phi}");
+            }
+        }
     }
 
     #[test]
@@ -175,7 +279,7 @@ mod tests {
         for k in 0..100 {
             let phi = k as f64 * 0.0731;
             let dir = [1.9 * phi.cos(), 1.9 * phi.sin()];
-            if let Chain::Range { start, edges } = select_chain(&a, dir, 1.9, 1.0) {
+            if let Chain::Range { start, edges } = select_chain(&a, dir, 1.9, 1.0).chain {
                 let pitch = u.pitch();
                 let rel = (phi - (-2.0) - start as f64 * pitch).rem_euclid(2.0 * PI);
                 assert!(rel < edges as f64 * pitch, "phi={phi} start={start} edges={edges}");

@@ -15,6 +15,7 @@ pub mod grains;
 pub mod neighbors;
 pub mod output;
 pub mod pairs;
+pub mod relax;
 pub mod step;
 pub mod walls;
 
@@ -267,6 +268,12 @@ impl World {
     }
 
     fn rebuild_neighbors(&mut self) {
+        // refresh the incrementally rotated orientation frames from θ
+        for (p, &t) in self.grains.pos.iter_mut().zip(&self.grains.theta) {
+            let (s, c) = t.sin_cos();
+            p[2] = c;
+            p[3] = s;
+        }
         self.nl.rebuild(&self.grains);
         let blocks = self.nl.pairs.len().div_ceil(step::PAIR_BLOCK).max(1);
         self.pair_partials.resize(blocks, BlockPartial::default());

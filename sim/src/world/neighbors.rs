@@ -20,10 +20,6 @@ pub struct PairSlot {
     /// Overlap area at the previous step [m²]; 0 for a new contact, < 0 for "unknown" (the first
     /// evaluation after construction, which then uses Ȧ = 0).
     pub a_prev: f64,
-    /// Force by i on j [N] and the torques on i and j [N m] of the last step.
-    pub f: [f64; 2],
-    pub ti: f64,
-    pub tj: f64,
     /// Force point P [m], unit normal n (i → j), F_N [N], overlap area A [m²].
     pub p: [f64; 2],
     pub n: [f64; 2],
@@ -39,6 +35,10 @@ pub struct PairSlot {
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList {
     pub pairs: Vec<PairSlot>,
+    /// Per pair, the last step's force by i on j and the torques on i and j:
+    /// [F_x, F_y, τ_i, τ_j] [N, N, N m, N m] (kept apart from the slots: the gather reads only
+    /// these 32 bytes per pair).
+    pub results: Vec<[f64; 4]>,
     /// Pair entries of grain g: `adj[adj_start[g]..adj_start[g + 1]]`, each `pair << 1 | role`
     /// with role 0 if g is the pair's i, 1 if it is j.
     pub adj_start: Vec<u32>,
@@ -150,6 +150,8 @@ impl NeighborList {
                 self.pairs.push(slot);
             }
         }
+        self.results.clear();
+        self.results.resize(self.pairs.len(), [0.0; 4]);
         // CSR incidence in list order
         self.adj_start.clear();
         self.adj_start.resize(n + 1, 0);

@@ -14,21 +14,27 @@ use crate::geometry::{polygon_overlap, PolygonRef, Scratch};
 
 /// Mark a pair as not in contact and drop its history.
 #[inline]
-fn open(slot: &mut PairSlot) {
+fn open(slot: &mut PairSlot, out: &mut [f64; 4]) {
     slot.ft = 0.0;
     slot.a_prev = 0.0;
-    slot.f = [0.0; 2];
-    slot.ti = 0.0;
-    slot.tj = 0.0;
+    *out = [0.0; 4];
     slot.fnorm = 0.0;
     slot.area = 0.0;
     slot.sliding = false;
     slot.active = false;
 }
 
-/// Evaluate one pair for step size `dt`; returns A / min(area_i, area_j) (0 if apart).
+/// Evaluate one pair for step size `dt`, writing [F_x, F_y, τ_i, τ_j] (force by i on j, torques
+/// on i and j) to `out`; returns A / min(area_i, area_j) (0 if apart).
 #[inline]
-pub fn compute_pair(slot: &mut PairSlot, g: &Grains, params: &MaterialParams, dt: f64, s: &mut Scratch) -> f64 {
+pub fn compute_pair(
+    slot: &mut PairSlot,
+    out: &mut [f64; 4],
+    g: &Grains,
+    params: &MaterialParams,
+    dt: f64,
+    s: &mut Scratch,
+) -> f64 {
     let (i, j) = (slot.i as usize, slot.j as usize);
     let (pi, pj) = (g.pos[i], g.pos[j]);
     let (ri, rj) = (g.radius[i], g.radius[j]);
@@ -36,14 +42,14 @@ pub fn compute_pair(slot: &mut PairSlot, g: &Grains, params: &MaterialParams, dt
     let d2 = dx * dx + dy * dy;
     if d2 >= (ri + rj) * (ri + rj) {
         if slot.active || slot.a_prev != 0.0 {
-            open(slot);
+            open(slot, out);
         }
         return 0.0;
     }
     let a = PolygonRef { c: [pi[0], pi[1]], r: ri, theta: g.theta[i], cs: [pi[2], pi[3]], unit: &g.shapes[g.shape[i] as usize] };
     let b = PolygonRef { c: [pj[0], pj[1]], r: rj, theta: g.theta[j], cs: [pj[2], pj[3]], unit: &g.shapes[g.shape[j] as usize] };
     let Some(o) = polygon_overlap(&a, &b, s) else {
-        open(slot);
+        open(slot, out);
         return 0.0;
     };
     let n = match o.tangent {
@@ -77,9 +83,7 @@ pub fn compute_pair(slot: &mut PairSlot, g: &Grains, params: &MaterialParams, dt
     let f = [fn_ * n[0] + tan.force * t[0], fn_ * n[1] + tan.force * t[1]];
     slot.ft = tan.force;
     slot.a_prev = o.area;
-    slot.f = f;
-    slot.tj = rb[0] * f[1] - rb[1] * f[0];
-    slot.ti = -(ra[0] * f[1] - ra[1] * f[0]);
+    *out = [f[0], f[1], -(ra[0] * f[1] - ra[1] * f[0]), rb[0] * f[1] - rb[1] * f[0]];
     slot.p = p;
     slot.n = n;
     slot.fnorm = fn_;
@@ -112,7 +116,8 @@ mod tests {
         let mut slot = PairSlot { i: 0, j: 1, a_prev: -1.0, ..Default::default() };
         let mut s = Scratch::default();
         let p = MaterialParams::default();
-        let frac = compute_pair(&mut slot, &g, &p, 1e-6, &mut s);
+        let mut out = [0.0; 4];
+        let frac = compute_pair(&mut slot, &mut out, &g, &p, 1e-6, &mut s);
         assert!(slot.active && frac > 0.0);
         assert!((slot.area - side * delta).abs() < 1e-6 * side * delta);
         // the tangent is the chord through the two intersection points: for a rectangular overlap
@@ -122,8 +127,8 @@ mod tests {
         let expect = p.youngs_modulus * side * delta / (side - delta);
         assert!((slot.fnorm - expect).abs() < 1e-6 * expect, "{} vs {expect}", slot.fnorm);
         let lever = 0.5 * side;
-        assert!(slot.ti.abs() <= 1.01 * lever * slot.fnorm * delta / side);
-        assert!(slot.tj.abs() <= 1.01 * lever * slot.fnorm * delta / side);
+        assert!(out[2].abs() <= 1.01 * lever * slot.fnorm * delta / side);
+        assert!(out[3].abs() <= 1.01 * lever * slot.fnorm * delta / side);
     }
 
     #[test]
@@ -132,13 +137,14 @@ mod tests {
         let g = two(side - 1e-6, 10.0); // j moves up relative to i; t = (0, 1) for n = +x
         let mut slot = PairSlot { i: 0, j: 1, a_prev: -1.0, ..Default::default() };
         let mut s = Scratch::default();
-        compute_pair(&mut slot, &g, &MaterialParams::default(), 1e-6, &mut s);
+        let mut out = [0.0; 4];
+        compute_pair(&mut slot, &mut out, &g, &MaterialParams::default(), 1e-6, &mut s);
         assert!(slot.sliding);
-        assert!(slot.f[1] < 0.0, "friction on j must point down: {:?}", slot.f);
+        assert!(out[1] < 0.0, "friction on j must point down: {out:?}");
         assert!((slot.ft.abs() - 0.5 * slot.fnorm).abs() < 1e-9 * slot.fnorm);
         // separated pairs drop their history
         let g2 = two(0.02, 0.0);
-        compute_pair(&mut slot, &g2, &MaterialParams::default(), 1e-6, &mut s);
-        assert!(!slot.active && slot.ft == 0.0);
+        compute_pair(&mut slot, &mut out, &g2, &MaterialParams::default(), 1e-6, &mut s);
+        assert!(!slot.active && slot.ft == 0.0 && out == [0.0; 4]);
     }
 }

@@ -79,11 +79,23 @@ impl World {
                 let p = &mut pos[k];
                 p[0] += v[0] * dt;
                 p[1] += v[1] * dt;
-                let t = wrap_angle(th[k] + v[2] * dt);
+                let dth = v[2] * dt;
+                let t = wrap_angle(th[k] + dth);
                 th[k] = t;
-                let (s, c) = t.sin_cos();
-                p[2] = c;
-                p[3] = s;
+                if dth.abs() < 1e-2 {
+                    // rotate (cos θ, sin θ) by Δθ: Taylor series, error < Δθ⁷/5040 ≈ 2e-18;
+                    // refreshed from θ at every neighbour-list rebuild
+                    let q = dth * dth;
+                    let cd = 1.0 - q * (0.5 - q * (1.0 / 24.0 - q / 720.0));
+                    let sd = dth * (1.0 - q * (1.0 / 6.0 - q * (1.0 / 120.0 - q / 5040.0)));
+                    let (c0, s0) = (p[2], p[3]);
+                    p[2] = c0 * cd - s0 * sd;
+                    p[3] = s0 * cd + c0 * sd;
+                } else {
+                    let (s, c) = t.sin_cos();
+                    p[2] = c;
+                    p[3] = s;
+                }
                 let (dx, dy) = (p[0] - rp[k][0], p[1] - rp[k][1]);
                 let d2 = dx * dx + dy * dy;
                 bad |= !d2.is_finite() || !t.is_finite();
@@ -128,24 +140,32 @@ impl World {
         let params = self.params;
         let grains = &self.grains;
         // 4. pairs
-        let pair_work = |(block, part): (&mut [super::neighbors::PairSlot], &mut BlockPartial)| {
+        type PairBlock<'a> = ((&'a mut [super::neighbors::PairSlot], &'a mut [[f64; 4]]), &'a mut BlockPartial);
+        let pair_work = |((block, res), part): PairBlock<'_>| {
             SCRATCH.with(|s| {
                 let s = &mut *s.borrow_mut();
                 let mut mx: f64 = 0.0;
-                for slot in block.iter_mut() {
-                    mx = mx.max(compute_pair(slot, grains, &params, dt, s));
+                for (slot, out) in block.iter_mut().zip(res.iter_mut()) {
+                    mx = mx.max(compute_pair(slot, out, grains, &params, dt, s));
                 }
                 part.max_overlap = mx;
             })
         };
         let pairs = &mut self.nl.pairs;
+        let results = &mut self.nl.results;
         let pparts = &mut self.pair_partials;
         match &self.pool {
-            Some(pool) => pool.install(|| pairs.par_chunks_mut(PAIR_BLOCK).zip(pparts.par_iter_mut()).for_each(pair_work)),
-            None => pairs.chunks_mut(PAIR_BLOCK).zip(pparts.iter_mut()).for_each(pair_work),
+            Some(pool) => pool.install(|| {
+                pairs
+                    .par_chunks_mut(PAIR_BLOCK)
+                    .zip(results.par_chunks_mut(PAIR_BLOCK))
+                    .zip(pparts.par_iter_mut())
+                    .for_each(pair_work)
+            }),
+            None => pairs.chunks_mut(PAIR_BLOCK).zip(results.chunks_mut(PAIR_BLOCK)).zip(pparts.iter_mut()).for_each(pair_work),
         }
         // 5. gather, walls, gravity, second half kick
-        let pairs = &self.nl.pairs;
+        let results = &self.nl.results;
         let adj = &self.nl.adj;
         let adj_start = &self.nl.adj_start;
         let offsets = [self.walls.offset(0), self.walls.offset(1), self.walls.offset(2), self.walls.offset(3)];
@@ -164,15 +184,15 @@ impl World {
                 let gi = base + k;
                 let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
                 for &e in &adj[adj_start[gi] as usize..adj_start[gi + 1] as usize] {
-                    let p = &pairs[(e >> 1) as usize];
+                    let p = &results[(e >> 1) as usize];
                     if e & 1 == 0 {
-                        fx -= p.f[0];
-                        fy -= p.f[1];
-                        tq += p.ti;
+                        fx -= p[0];
+                        fy -= p[1];
+                        tq += p[2];
                     } else {
-                        fx += p.f[0];
-                        fy += p.f[1];
-                        tq += p.tj;
+                        fx += p[0];
+                        fy += p[1];
+                        tq += p[3];
                     }
                 }
                 let pos = pos_c[gi];
@@ -181,6 +201,13 @@ impl World {
                 let m = mass_c[gi];
                 for w in 0..4 {
                     let slot = &mut ws[k][w];
+                    let (nw, _) = walls::normal(w);
+                    if pos[0] * nw[0] + pos[1] * nw[1] - offsets[w] + r <= 0.0 {
+                        if slot.area != 0.0 || slot.a_prev != 0.0 {
+                            *slot = walls::WallSlot::default();
+                        }
+                        continue;
+                    }
                     let (f, t) = wall_contact(slot, w, offsets[w], unit, pos, theta_c[gi], r, m, &params, dt);
                     if slot.area > 0.0 {
                         fx += f[0];
