@@ -71,10 +71,10 @@ impl RelaxWindow {
 
     /// Add a sample; when the window is full, return its result and start a new one.
     pub fn push(&mut self, p: [f64; 4]) -> Option<WindowResult> {
-        for k in 0..4 {
-            self.min[k] = self.min[k].min(p[k]);
-            self.max[k] = self.max[k].max(p[k]);
-            self.sum[k] += p[k];
+        for (k, &x) in p.iter().enumerate() {
+            self.min[k] = self.min[k].min(x);
+            self.max[k] = self.max[k].max(x);
+            self.sum[k] += x;
         }
         self.n += 1;
         if self.n < self.len {

@@ -100,7 +100,7 @@ impl Protocol<'_> {
         self.world.set_gravity(cfg.deposit.gravity);
         let t_min = deposit_min_time(cfg);
         self.phase(Phase::Deposit, cfg.deposit.max_steps, "deposit.max_steps", |p, n| {
-            n % DEPOSIT_CHECK_EVERY == 0 && deposit_done(&p.world, cfg, t_min)
+            n.is_multiple_of(DEPOSIT_CHECK_EVERY) && deposit_done(&p.world, cfg, t_min)
         })?;
 
         // 2. Compress: gravity off; the lid is brought down onto the pile (just above its
@@ -250,7 +250,7 @@ impl Protocol<'_> {
     /// Stats-rate, display-rate and progress output after a step.
     fn cadence(&mut self, phase: Phase, frame_written: bool) -> Result<(), ProtocolError> {
         let n = self.world.step_count();
-        if n % self.stats_every == 0 {
+        if n.is_multiple_of(self.stats_every) {
             let eps = self.strain.strain(&self.world);
             if !frame_written {
                 self.sink.walls(&walls_message(&self.world, phase, -1, eps))?;
@@ -262,14 +262,14 @@ impl Protocol<'_> {
                 self.side_pressure_n += 1;
             }
         }
-        if n % self.scene_every == 0 {
+        if n.is_multiple_of(self.scene_every) {
             if !frame_written {
                 let eps = self.strain.strain(&self.world);
                 fill_frame(&self.world, self.frames, phase, eps, &mut self.buf);
             }
             self.sink.scene(&self.buf)?;
         }
-        if n % PROGRESS_EVERY == 0 {
+        if n.is_multiple_of(PROGRESS_EVERY) {
             let s = self.snapshot(phase);
             self.observer.update(&s);
         }

@@ -79,11 +79,11 @@ impl RecordSink for MemorySink {
         Ok(())
     }
     fn walls(&mut self, walls: &Walls) -> quadron::Result<()> {
-        self.walls.push(walls.clone());
+        self.walls.push(*walls);
         Ok(())
     }
     fn stats(&mut self, stats: &Stats) -> quadron::Result<()> {
-        self.stats.push(stats.clone());
+        self.stats.push(*stats);
         Ok(())
     }
     fn scene(&mut self, _frame: &Frame) -> quadron::Result<()> {
