@@ -99,3 +99,28 @@ fn ctrl_c_stops_the_run_and_finishes_the_file() {
     assert!(reader.frames().unwrap().count() >= 1);
     assert!(reader.stats().count() >= 1);
 }
+
+#[test]
+fn record_command_runs_twice_in_one_process() {
+    // The Ctrl-C handler can be installed once per process; a second run must reuse it.
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("cap.toml");
+    std::fs::write(&cfg, "[deposit]\nmax_steps = 20\n").unwrap();
+    for k in 0..2 {
+        let args = quadron_sim::cli::RecordArgs {
+            out: dir.path().join(format!("r{k}.mcap")),
+            config: Some(cfg.clone()),
+            preset: quadron_sim::config::Preset::Tiny,
+            sides: None,
+            mu: None,
+            seed: None,
+            particles: None,
+            threads: 1,
+            force: false,
+            dry_run: false,
+        };
+        let err = quadron_sim::commands::record::run(args).unwrap_err();
+        let text = format!("{err:#}");
+        assert!(text.contains("deposit.max_steps"), "run {k}: {text}");
+    }
+}

@@ -7,7 +7,7 @@
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 use anyhow::Context;
@@ -29,12 +29,7 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
         anyhow::bail!("{} already exists (pass --force to overwrite it)", args.out.display());
     }
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
-            .context("cannot install the Ctrl-C handler")?;
-    }
+    let stop = stop_flag()?;
 
     let mut sink = McapSink::create(&args.out, args.force)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
@@ -72,6 +67,22 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
             Err(anyhow::Error::new(e).context(format!("the run stopped after {elapsed:.1} s; {kept}")))
         }
     }
+}
+
+/// The Ctrl-C flag, cleared. The handler is installed once per process (the `ctrlc` crate
+/// allows only one), so several runs in one process share it.
+fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    if let Some(flag) = FLAG.get() {
+        flag.store(false, Ordering::Relaxed);
+        return Ok(Arc::clone(flag));
+    }
+    let flag = Arc::new(AtomicBool::new(false));
+    let handler_flag = Arc::clone(&flag);
+    ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed))
+        .context("cannot install the Ctrl-C handler")?;
+    let _ = FLAG.set(Arc::clone(&flag));
+    Ok(flag)
 }
 
 fn report(s: &Summary, elapsed: f64, out: &std::path::Path) {
