@@ -3,14 +3,28 @@
 
 use std::sync::atomic::AtomicBool;
 
-use quadron_sim::config::Preset;
+use quadron_sim::config::{validate, Preset, SimConfig};
 use quadron_sim::protocol::{run_protocol, MemorySink, Silent};
 
-fn run(threads: usize) -> MemorySink {
-    let cfg = Preset::Tiny.config();
+fn run_cfg(cfg: &SimConfig, threads: usize) -> MemorySink {
+    validate(cfg).unwrap();
     let mut sink = MemorySink::default();
-    run_protocol(&cfg, threads, &mut sink, &mut Silent, &AtomicBool::new(false)).expect("tiny run");
+    run_protocol(cfg, threads, &mut sink, &mut Silent, &AtomicBool::new(false)).expect("run");
     sink
+}
+
+fn run(threads: usize) -> MemorySink {
+    run_cfg(&Preset::Tiny.config(), threads)
+}
+
+fn assert_identical(a: &MemorySink, b: &MemorySink) {
+    assert!(!a.frames.is_empty());
+    assert_eq!(a.frames.len(), b.frames.len());
+    for (fa, fb) in a.frames.iter().zip(&b.frames) {
+        assert_eq!(fa, fb, "frame {}", fa.index());
+    }
+    assert_eq!(a.walls, b.walls);
+    assert_eq!(a.stats, b.stats);
 }
 
 #[test]
@@ -35,4 +49,19 @@ fn one_and_two_threads_record_identical_channels() {
     assert_eq!(a.walls, b.walls);
     assert_eq!(a.stats, b.stats);
     assert_eq!(a.run.as_ref().map(|r| &r.config_toml), b.run.as_ref().map(|r| &r.config_toml));
+}
+
+/// The tiny run fits in one block of the engine's parallel loops (256 grains / pairs); this
+/// one has 270 grains and ~10³ candidate pairs, so 2 threads really split the work.
+#[test]
+fn multi_block_run_is_thread_independent_of_the_thread_count() {
+    let mut cfg = Preset::Tiny.config();
+    cfg.grains.count = 270;
+    cfg.domain.half_width = 0.08;
+    cfg.domain.height = 0.19;
+    cfg.shear.strain_max = 0.02;
+    let a = run_cfg(&cfg, 1);
+    assert_eq!(a.frames.len(), 4 + 20);
+    assert!(a.frames.last().unwrap().contact_count() > 256, "several pair blocks");
+    assert_identical(&a, &run_cfg(&cfg, 2));
 }
