@@ -5,9 +5,16 @@ use quadron_sim::bench::run_bench;
 use std::path::Path;
 
 fn main() {
-    let steps: usize = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(2000);
+    let steps: usize = std::env::args()
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(2000);
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/bench");
-    let dir = if dir.exists() { dir } else { Path::new("/work/shared/bench").to_path_buf() };
+    let dir = if dir.exists() {
+        dir
+    } else {
+        Path::new("/work/shared/bench").to_path_buf()
+    };
     for (file, sides) in [("settled_N6.txt", 6u32), ("settled_N64.txt", 64)] {
         for threads in [1usize, 2] {
             match run_bench(&dir.join(file), sides, steps, threads) {

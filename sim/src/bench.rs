@@ -18,9 +18,16 @@ use std::time::Instant;
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
     #[error("cannot read scene {path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("scene {path}, line {line}: expected `x y R theta` (4 numbers), got {text:?}")]
-    Parse { path: String, line: usize, text: String },
+    Parse {
+        path: String,
+        line: usize,
+        text: String,
+    },
     #[error(transparent)]
     Sim(#[from] SimError),
 }
@@ -30,16 +37,26 @@ pub enum BenchError {
 pub fn load_scene(path: impl AsRef<Path>) -> Result<Vec<(f64, f64, f64, f64)>, BenchError> {
     let path = path.as_ref();
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| BenchError::Io { path: name.clone(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| BenchError::Io {
+        path: name.clone(),
+        source,
+    })?;
     let mut out = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let t = line.trim();
         if t.is_empty() || t.starts_with('#') {
             continue;
         }
-        let v: Vec<f64> = t.split_whitespace().filter_map(|w| w.parse().ok()).collect();
+        let v: Vec<f64> = t
+            .split_whitespace()
+            .filter_map(|w| w.parse().ok())
+            .collect();
         if v.len() != 4 || t.split_whitespace().count() != 4 {
-            return Err(BenchError::Parse { path: name, line: k + 1, text: t.to_string() });
+            return Err(BenchError::Parse {
+                path: name,
+                line: k + 1,
+                text: t.to_string(),
+            });
         }
         out.push((v[0], v[1], v[2], v[3]));
     }
@@ -73,21 +90,43 @@ pub struct BenchReport {
 }
 
 /// The world of the reference workload for a scene as `sides`-gons.
-pub fn bench_world(scene: &[(f64, f64, f64, f64)], sides: u32, threads: usize) -> Result<World, SimError> {
-    let grains: Vec<GrainInit> =
-        scene.iter().map(|&(x, y, r, a)| GrainInit { sides, radius: r, x, y, angle: a }).collect();
+pub fn bench_world(
+    scene: &[(f64, f64, f64, f64)],
+    sides: u32,
+    threads: usize,
+) -> Result<World, SimError> {
+    let grains: Vec<GrainInit> = scene
+        .iter()
+        .map(|&(x, y, r, a)| GrainInit {
+            sides,
+            radius: r,
+            x,
+            y,
+            angle: a,
+        })
+        .collect();
     let cfg = WorldConfig {
         params: MaterialParams::table_i(0.5),
         dt: 2e-6,
         gravity: 9.81,
-        walls: BoxWalls { left: -0.20, right: 0.20, bottom: 0.0, top: 1.2 },
+        walls: BoxWalls {
+            left: -0.20,
+            right: 0.20,
+            bottom: 0.0,
+            top: 1.2,
+        },
         threads,
     };
     World::new(cfg, &grains)
 }
 
 /// Run the reference workload: `steps` steps of the scene as `sides`-gons on `threads` threads.
-pub fn run_bench(scene: &Path, sides: u32, steps: usize, threads: usize) -> Result<BenchReport, BenchError> {
+pub fn run_bench(
+    scene: &Path,
+    sides: u32,
+    steps: usize,
+    threads: usize,
+) -> Result<BenchReport, BenchError> {
     let s = load_scene(scene)?;
     let mut w = bench_world(&s, sides, threads)?;
     let t_relax = Instant::now();
@@ -140,7 +179,10 @@ mod tests {
         let s = load_scene(&p).unwrap();
         assert_eq!(s, vec![(0.1, 0.2, 0.0025, 1.0), (-0.1, 0.05, 0.005, -2.0)]);
         std::fs::write(&p, "0.1 0.2 x 1.0\n").unwrap();
-        assert!(matches!(load_scene(&p), Err(BenchError::Parse { line: 1, .. })));
+        assert!(matches!(
+            load_scene(&p),
+            Err(BenchError::Parse { line: 1, .. })
+        ));
     }
 
     #[test]

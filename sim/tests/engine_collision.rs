@@ -12,14 +12,35 @@ fn collide(sides: u32, angle: f64, gamma: f64, dt: f64, v: f64) -> (f64, f64) {
     let r = 0.0025;
     let gap = 2e-5;
     let grains = [
-        GrainInit { sides, radius: r, x: -r - gap, y: 0.5, angle },
-        GrainInit { sides, radius: r, x: r + gap, y: 0.5, angle: angle + PI },
+        GrainInit {
+            sides,
+            radius: r,
+            x: -r - gap,
+            y: 0.5,
+            angle,
+        },
+        GrainInit {
+            sides,
+            radius: r,
+            x: r + gap,
+            y: 0.5,
+            angle: angle + PI,
+        },
     ];
     let cfg = WorldConfig {
-        params: MaterialParams { damping: gamma, friction: 0.0, ..MaterialParams::table_i(0.0) },
+        params: MaterialParams {
+            damping: gamma,
+            friction: 0.0,
+            ..MaterialParams::table_i(0.0)
+        },
         dt,
         gravity: 0.0,
-        walls: BoxWalls { left: -1.0, right: 1.0, bottom: 0.0, top: 1.0 },
+        walls: BoxWalls {
+            left: -1.0,
+            right: 1.0,
+            bottom: 0.0,
+            top: 1.0,
+        },
         threads: 1,
     };
     let mut w = World::new(cfg, &grains).unwrap();
@@ -58,7 +79,10 @@ fn elastic_collision_conserves_energy_to_verlet_accuracy() {
         for v in [0.5, 0.05] {
             let (e, ratio) = collide(6, PI / 6.0, 0.0, dt, v);
             let tol = (omega * dt).powi(2) / 4.0;
-            assert!((ratio - 1.0).abs() < tol, "dt={dt:e} v={v}: KE ratio {ratio} (tol {tol:e}), e = {e}");
+            assert!(
+                (ratio - 1.0).abs() < tol,
+                "dt={dt:e} v={v}: KE ratio {ratio} (tol {tol:e}), e = {e}"
+            );
         }
     }
 }
@@ -74,7 +98,10 @@ fn elastic_collision_of_64gons_conserves_energy() {
     for dt in [bound, bound / 4.0] {
         for v in [0.5, 0.05] {
             let (e, ratio) = collide(64, 0.1, 0.0, dt, v);
-            assert!((ratio - 1.0).abs() < 5e-4, "dt={dt:e} v={v}: KE ratio {ratio}, e = {e}");
+            assert!(
+                (ratio - 1.0).abs() < 5e-4,
+                "dt={dt:e} v={v}: KE ratio {ratio}, e = {e}"
+            );
         }
     }
 }
@@ -86,8 +113,14 @@ fn restitution_falls_as_damping_rises() {
         let mut last = 1.0 + 1e-3;
         for gamma in [0.0, 0.1, 0.3, 1.0] {
             let (e, _) = collide(sides, angle, gamma, dt, 0.5);
-            assert!(e < last, "N={sides}: restitution {e} at γ={gamma} not below {last}");
-            assert!(e > 0.0, "N={sides}: grains stuck together at γ={gamma} (e = {e})");
+            assert!(
+                e < last,
+                "N={sides}: restitution {e} at γ={gamma} not below {last}"
+            );
+            assert!(
+                e > 0.0,
+                "N={sides}: grains stuck together at γ={gamma} (e = {e})"
+            );
             last = e;
         }
         assert!(last < 0.8, "N={sides}: γ=1 barely dissipates (e = {last})");
@@ -98,26 +131,51 @@ fn restitution_falls_as_damping_rises() {
 fn momentum_is_conserved_in_oblique_collisions() {
     let r = 0.0025;
     let grains = [
-        GrainInit { sides: 5, radius: r, x: -r - 1e-5, y: 0.5, angle: 0.3 },
-        GrainInit { sides: 13, radius: 1.5 * r, x: 1.5 * r, y: 0.5 + 0.6 * r, angle: -1.0 },
+        GrainInit {
+            sides: 5,
+            radius: r,
+            x: -r - 1e-5,
+            y: 0.5,
+            angle: 0.3,
+        },
+        GrainInit {
+            sides: 13,
+            radius: 1.5 * r,
+            x: 1.5 * r,
+            y: 0.5 + 0.6 * r,
+            angle: -1.0,
+        },
     ];
     let cfg = WorldConfig {
         params: MaterialParams::table_i(0.5),
         dt: 1e-6,
         gravity: 0.0,
-        walls: BoxWalls { left: -1.0, right: 1.0, bottom: 0.0, top: 1.0 },
+        walls: BoxWalls {
+            left: -1.0,
+            right: 1.0,
+            bottom: 0.0,
+            top: 1.0,
+        },
         threads: 1,
     };
     let mut w = World::new(cfg, &grains).unwrap();
     w.set_velocity(0, [1.0, 0.1, 5.0]);
     let g = w.grains();
-    let p0 = [g.mass[0] * g.vel[0][0] + g.mass[1] * g.vel[1][0], g.mass[0] * g.vel[0][1] + g.mass[1] * g.vel[1][1]];
+    let p0 = [
+        g.mass[0] * g.vel[0][0] + g.mass[1] * g.vel[1][0],
+        g.mass[0] * g.vel[0][1] + g.mass[1] * g.vel[1][1],
+    ];
     for _ in 0..20_000 {
         w.step().unwrap();
     }
     let g = w.grains();
-    let p1 = [g.mass[0] * g.vel[0][0] + g.mass[1] * g.vel[1][0], g.mass[0] * g.vel[0][1] + g.mass[1] * g.vel[1][1]];
+    let p1 = [
+        g.mass[0] * g.vel[0][0] + g.mass[1] * g.vel[1][0],
+        g.mass[0] * g.vel[0][1] + g.mass[1] * g.vel[1][1],
+    ];
     assert!(g.vel[1][0] > 0.0, "no collision happened");
-    assert!((p1[0] - p0[0]).abs() < 1e-12 && (p1[1] - p0[1]).abs() < 1e-12, "{p0:?} -> {p1:?}");
+    assert!(
+        (p1[0] - p0[0]).abs() < 1e-12 && (p1[1] - p0[1]).abs() < 1e-12,
+        "{p0:?} -> {p1:?}"
+    );
 }
-

@@ -16,16 +16,28 @@ fn settled_world(sides: &[u32], columns: usize, rows: usize, threads: usize) -> 
             let big = rng.random_bool(0.2);
             let r = if big { 2.0 * r_small * 0.9 } else { r_small };
             let sides = sides[rng.random_range(0..sides.len())];
-            let x = -0.5 * width + (col as f64 + 0.5) * pitch + rng.random_range(-0.1..0.1) * r_small;
+            let x =
+                -0.5 * width + (col as f64 + 0.5) * pitch + rng.random_range(-0.1..0.1) * r_small;
             let y = (row as f64 + 0.5) * pitch;
-            grains.push(GrainInit { sides, radius: r, x, y, angle: rng.random_range(-3.2..3.2) });
+            grains.push(GrainInit {
+                sides,
+                radius: r,
+                x,
+                y,
+                angle: rng.random_range(-3.2..3.2),
+            });
         }
     }
     let cfg = WorldConfig {
         params: MaterialParams::table_i(0.3),
         dt: 2e-6,
         gravity: 9.81,
-        walls: BoxWalls { left: -0.5 * width, right: 0.5 * width, bottom: 0.0, top: 1.0 },
+        walls: BoxWalls {
+            left: -0.5 * width,
+            right: 0.5 * width,
+            bottom: 0.0,
+            top: 1.0,
+        },
         threads,
     };
     let mut w = World::new(cfg, &grains).unwrap();
@@ -49,6 +61,7 @@ fn settled_pile_bottom_force_equals_weight() {
             break;
         }
     }
+    eprintln!("settled after {steps} steps, KE {:.3e} J", w.kinetic_energy());
     // average over a window to remove the residual ringing
     let (mut fb, mut fl, mut fr) = (0.0, 0.0, 0.0);
     let n = 2000;
@@ -60,7 +73,11 @@ fn settled_pile_bottom_force_equals_weight() {
     }
     let (fb, fl, fr) = (fb / n as f64, fl / n as f64, fr / n as f64);
     let rel = (fb - weight).abs() / weight;
-    assert!(rel < 5e-3, "bottom force {fb} N vs weight {weight} N ({:.3} %, after {steps} steps)", rel * 100.0);
+    assert!(
+        rel < 5e-3,
+        "bottom force {fb} N vs weight {weight} N ({:.3} %, after {steps} steps)",
+        rel * 100.0
+    );
     // the side walls push horizontally: equal and opposite on average
     assert!((fl - fr).abs() < 5e-3 * weight, "left {fl} right {fr}");
     assert!(w.wall_pressure(Wall::Bottom) > 0.0);

@@ -5,7 +5,12 @@ use quadron_sim::geometry::naive::{area_centroid, boundary_intersections, clip_p
 use quadron_sim::geometry::{polygon_area, polygon_overlap, PolygonRef, Scratch, UnitPolygon};
 use std::f64::consts::PI;
 
-fn naive(ua: &UnitPolygon, a: &PolygonRef, ub: &UnitPolygon, b: &PolygonRef) -> (f64, [f64; 2], Vec<[f64; 2]>) {
+fn naive(
+    ua: &UnitPolygon,
+    a: &PolygonRef,
+    ub: &UnitPolygon,
+    b: &PolygonRef,
+) -> (f64, [f64; 2], Vec<[f64; 2]>) {
     let va = ua.vertices(a.c, a.r, a.theta);
     let vb = ub.vertices(b.c, b.r, b.theta);
     let poly = clip_polygons(&va, &vb);
@@ -22,7 +27,12 @@ fn offset_squares_area_is_product_of_overlaps() {
     let a = PolygonRef::new(&u, [0.1, 0.2], r, PI / 4.0);
     let b = PolygonRef::new(&u, [0.1 + 2.0 * h - ox, 0.2 + 2.0 * h - oy], r, PI / 4.0);
     let o = polygon_overlap(&a, &b, &mut Scratch::default()).unwrap();
-    assert!((o.area - ox * oy).abs() < 1e-12 * ox * oy, "{} vs {}", o.area, ox * oy);
+    assert!(
+        (o.area - ox * oy).abs() < 1e-12 * ox * oy,
+        "{} vs {}",
+        o.area,
+        ox * oy
+    );
     let cx = 0.1 + h - ox / 2.0;
     let cy = 0.2 + h - oy / 2.0;
     assert!((o.centroid[0] - cx).abs() < 1e-15 && (o.centroid[1] - cy).abs() < 1e-15);
@@ -67,7 +77,11 @@ fn rotated_64gons_between_incircle_and_circumcircle_lenses() {
         let o = polygon_overlap(&a, &b, &mut Scratch::default()).unwrap();
         let hi = lens_area(r1, r2, d);
         let lo = lens_area(r1 * ci, r2 * ci, d);
-        assert!(o.area <= hi && o.area >= lo, "k={k}: {} not in [{lo}, {hi}]", o.area);
+        assert!(
+            o.area <= hi && o.area >= lo,
+            "k={k}: {} not in [{lo}, {hi}]",
+            o.area
+        );
         // normal along the line of centres to within the facet angle 2π/64
         let t = o.tangent.unwrap();
         let n = [t[1], -t[0]];
@@ -84,6 +98,7 @@ fn rotated_64gons_between_incircle_and_circumcircle_lenses() {
     assert!(o.area <= lens_area(r1, r1, d) && o.area >= lens_area(r1, r1, d) - 2.0 * gap);
 }
 
+#[allow(clippy::too_many_arguments)]
 fn check_against_naive(na: u32, nb: u32, ra: f64, rb: f64, ta: f64, tb: f64, phi: f64, depth: f64) {
     let (ua, ub) = (UnitPolygon::new(na), UnitPolygon::new(nb));
     let d = (ra + rb) * depth;
@@ -95,7 +110,11 @@ fn check_against_naive(na: u32, nb: u32, ra: f64, rb: f64, ta: f64, tb: f64, phi
     match fast {
         None => assert!(area <= 1e-14 * scale * scale, "missed overlap {area}"),
         Some(o) => {
-            assert!((o.area - area).abs() <= 1e-9 * area + 1e-15 * scale * scale, "area {} vs {area}", o.area);
+            assert!(
+                (o.area - area).abs() <= 1e-9 * area + 1e-15 * scale * scale,
+                "area {} vs {area}",
+                o.area
+            );
             if area > 1e-10 * scale * scale {
                 let tol = 1e-7 * scale;
                 assert!((o.centroid[0] - c[0]).abs() < tol && (o.centroid[1] - c[1]).abs() < tol);
@@ -113,7 +132,10 @@ fn check_against_naive(na: u32, nb: u32, ra: f64, rb: f64, ta: f64, tb: f64, phi
             if o.area > 1e-10 * scale * scale {
                 assert!((s.centroid[0] - o.centroid[0]).abs() < 1e-7 * scale);
                 if let (Some(t1), Some(t2)) = (o.tangent, s.tangent) {
-                    assert!((t1[0] + t2[0]).abs() < 1e-6 && (t1[1] + t2[1]).abs() < 1e-6, "{t1:?} {t2:?}");
+                    assert!(
+                        (t1[0] + t2[0]).abs() < 1e-6 && (t1[1] + t2[1]).abs() < 1e-6,
+                        "{t1:?} {t2:?}"
+                    );
                 }
             }
         }

@@ -1,6 +1,8 @@
 //! The pressure servo on a packing, and determinism across thread counts.
 
-use quadron_sim::world::{BoxWalls, GrainInit, MaterialParams, Wall, WallControl, World, WorldConfig};
+use quadron_sim::world::{
+    BoxWalls, GrainInit, MaterialParams, Wall, WallControl, World, WorldConfig,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -29,7 +31,12 @@ fn packing(threads: usize, settle: usize) -> World {
         params: MaterialParams::table_i(0.0),
         dt: 2e-6,
         gravity: 9.81,
-        walls: BoxWalls { left: -0.5 * width, right: 0.5 * width, bottom: 0.0, top: rows as f64 * pitch + 0.01 },
+        walls: BoxWalls {
+            left: -0.5 * width,
+            right: 0.5 * width,
+            bottom: 0.0,
+            top: rows as f64 * pitch + 0.01,
+        },
         threads,
     };
     let mut w = World::new(cfg, &grains).unwrap();
@@ -42,7 +49,9 @@ fn packing(threads: usize, settle: usize) -> World {
 
 fn top_of_pile(w: &World) -> f64 {
     let g = w.grains();
-    (0..g.len()).map(|k| g.pos[k][1] + g.radius[k]).fold(f64::NEG_INFINITY, f64::max)
+    (0..g.len())
+        .map(|k| g.pos[k][1] + g.radius[k])
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 #[test]
@@ -73,8 +82,15 @@ fn servo_walls_converge_to_target_pressure() {
     while hits < 2 {
         let m = window(&mut w, 2000);
         chunks += 1;
-        hits = if m[..3].iter().all(|p| (p - p0).abs() < 0.01 * p0) { hits + 1 } else { 0 };
-        assert!(chunks < 100, "servo did not converge to within 1 % in 200 000 steps: {m:?}");
+        hits = if m[..3].iter().all(|p| (p - p0).abs() < 0.01 * p0) {
+            hits + 1
+        } else {
+            0
+        };
+        assert!(
+            chunks < 100,
+            "servo did not converge to within 1 % in 200 000 steps: {m:?}"
+        );
     }
     assert_eq!(w.wall_position(Wall::Bottom), 0.0);
     assert_eq!(w.wall_velocity(Wall::Bottom), 0.0);
@@ -82,9 +98,19 @@ fn servo_walls_converge_to_target_pressure() {
     // balances the top wall (no gravity: equal force on equal width) within 1 % of P0
     let m = window(&mut w, 10_000);
     for k in 0..3 {
-        assert!((m[k] - p0).abs() < 0.01 * p0, "{:?} at {} N/m (after {chunks} windows)", servo[k], m[k]);
+        assert!(
+            (m[k] - p0).abs() < 0.01 * p0,
+            "{:?} at {} N/m (after {chunks} windows)",
+            servo[k],
+            m[k]
+        );
     }
-    assert!((m[3] - m[2]).abs() < 0.01 * p0, "floor {} vs top {}", m[3], m[2]);
+    assert!(
+        (m[3] - m[2]).abs() < 0.01 * p0,
+        "floor {} vs top {}",
+        m[3],
+        m[2]
+    );
     assert!(w.contact_stats().max_overlap < 0.01);
 }
 
@@ -104,8 +130,17 @@ fn one_and_two_threads_are_bit_identical() {
         w.fill_particles(&mut p);
         w.fill_contacts(&mut c);
         let g = w.grains();
-        let bits: Vec<u64> = g.pos.iter().flatten().chain(g.vel.iter().flatten()).map(|v| v.to_bits()).collect();
-        let walls: Vec<u64> = Wall::ALL.iter().map(|&x| w.wall_position(x).to_bits() ^ w.wall_force(x).to_bits()).collect();
+        let bits: Vec<u64> = g
+            .pos
+            .iter()
+            .flatten()
+            .chain(g.vel.iter().flatten())
+            .map(|v| v.to_bits())
+            .collect();
+        let walls: Vec<u64> = Wall::ALL
+            .iter()
+            .map(|&x| w.wall_position(x).to_bits() ^ w.wall_force(x).to_bits())
+            .collect();
         (bits, walls, p, c, w.kinetic_energy().to_bits())
     };
     let a = run(1);

@@ -26,9 +26,15 @@ pub fn cundall_strack(ft_prev: f64, kt: f64, dt: f64, vt: f64, mu: f64, fn_: f64
     let trial = ft_prev - kt * dt * vt;
     let cap = mu * fn_;
     if trial.abs() > cap {
-        Tangential { force: cap.copysign(trial), sliding: true }
+        Tangential {
+            force: cap.copysign(trial),
+            sliding: true,
+        }
     } else {
-        Tangential { force: trial, sliding: false }
+        Tangential {
+            force: trial,
+            sliding: false,
+        }
     }
 }
 

@@ -42,14 +42,29 @@ pub struct NormalForce {
 /// Normal force for Young's modulus `y` [N/m], damping γ, reduced mass `m_eff` [kg], overlap
 /// `area` A [m²], its rate `area_rate` Ȧ [m²/s] and characteristic length `l` [m].
 #[inline]
-pub fn normal_force(y: f64, gamma: f64, m_eff: f64, area: f64, area_rate: f64, l: f64) -> NormalForce {
+pub fn normal_force(
+    y: f64,
+    gamma: f64,
+    m_eff: f64,
+    area: f64,
+    area_rate: f64,
+    l: f64,
+) -> NormalForce {
     if l <= 0.0 {
-        return NormalForce { elastic: 0.0, dissipative: 0.0, total: 0.0 };
+        return NormalForce {
+            elastic: 0.0,
+            dissipative: 0.0,
+            total: 0.0,
+        };
     }
     let inv_l = 1.0 / l;
     let elastic = y * area * inv_l;
     let dissipative = gamma * (m_eff * y).sqrt() * area_rate * inv_l;
-    NormalForce { elastic, dissipative, total: (elastic + dissipative).max(0.0) }
+    NormalForce {
+        elastic,
+        dissipative,
+        total: (elastic + dissipative).max(0.0),
+    }
 }
 
 #[cfg(test)]

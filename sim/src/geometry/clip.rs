@@ -74,7 +74,13 @@ impl ClipPoly {
 /// along the clip line. Returns false (and leaves `dst` untouched) when no vertex of `src` lies
 /// outside, i.e. when the clip is a no-op.
 #[inline]
-pub fn clip_by_line(src: &mut ClipPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mut ClipPoly) -> bool {
+pub fn clip_by_line(
+    src: &mut ClipPoly,
+    a: [f64; 2],
+    b: [f64; 2],
+    owner: u8,
+    dst: &mut ClipPoly,
+) -> bool {
     let n = src.len;
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
     let mut any_out = false;
@@ -152,7 +158,13 @@ pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
         prev != cur && prev != ARTIFICIAL && cur != ARTIFICIAL
     };
     let first = (0..n).find(|&k| is_point(k));
-    let mut out = Overlap { area: 0.5 * a2, centroid, tangent: None, points: 0, width: 0.0 };
+    let mut out = Overlap {
+        area: 0.5 * a2,
+        centroid,
+        tangent: None,
+        points: 0,
+        width: 0.0,
+    };
     let Some(f) = first else { return Some(out) };
     let (mut tx, mut ty) = (0.0, 0.0);
     let (mut qx, mut qy, mut owner) = (p.x[f], p.y[f], p.o[f]);
@@ -216,7 +228,13 @@ mod tests {
         let mut s = poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], OWNER_A);
         let mut d = ClipPoly::default();
         // keep x <= 0.25: the left side of the upward line x = 0.25
-        assert!(clip_by_line(&mut s, [0.25, 0.0], [0.25, 1.0], OWNER_B, &mut d));
+        assert!(clip_by_line(
+            &mut s,
+            [0.25, 0.0],
+            [0.25, 1.0],
+            OWNER_B,
+            &mut d
+        ));
         let o = summarize(&d).unwrap();
         assert!((o.area - 0.25).abs() < 1e-15);
         assert!((o.centroid[0] - 0.125).abs() < 1e-15 && (o.centroid[1] - 0.5).abs() < 1e-15);
@@ -226,7 +244,13 @@ mod tests {
     fn no_op_clip_reports_false() {
         let mut s = poly(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], OWNER_A);
         let mut d = ClipPoly::default();
-        assert!(!clip_by_line(&mut s, [2.0, -1.0], [2.0, 3.0], OWNER_B, &mut d));
+        assert!(!clip_by_line(
+            &mut s,
+            [2.0, -1.0],
+            [2.0, 3.0],
+            OWNER_B,
+            &mut d
+        ));
     }
 
     #[test]
@@ -243,7 +267,10 @@ mod tests {
         assert_eq!(o.points, 2);
         let t = o.tangent.unwrap();
         let n = [t[1], -t[0]];
-        let exp = [-0.5 / (0.25f64 + d * d).sqrt(), d / (0.25f64 + d * d).sqrt()];
+        let exp = [
+            -0.5 / (0.25f64 + d * d).sqrt(),
+            d / (0.25f64 + d * d).sqrt(),
+        ];
         assert!((t[0] - exp[0]).abs() < 1e-12 && (t[1] - exp[1]).abs() < 1e-12);
         assert!(n[1] > 0.99);
         assert!((o.width - (0.25f64 + d * d).sqrt()).abs() < 1e-12);

@@ -67,7 +67,11 @@ pub fn halfplane_overlap(
     if count == nv {
         // the whole grain is inside the wall
         let a = super::shape::polygon_area(unit.sides(), r);
-        return Some(WallOverlap { area: a, centroid: c, width: 0.0 });
+        return Some(WallOverlap {
+            area: a,
+            centroid: c,
+            width: 0.0,
+        });
     }
     let cross_point = |inside: usize, outside: usize| {
         let (p, q) = (rel(inside), rel(outside));
@@ -80,7 +84,12 @@ pub fn halfplane_overlap(
     // shoelace of q_in, v_first..v_last, q_out relative to q_in
     let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
     let mut add = |u: [f64; 2], v: [f64; 2]| {
-        let (ux, uy, vx, vy) = (u[0] - q_in[0], u[1] - q_in[1], v[0] - q_in[0], v[1] - q_in[1]);
+        let (ux, uy, vx, vy) = (
+            u[0] - q_in[0],
+            u[1] - q_in[1],
+            v[0] - q_in[0],
+            v[1] - q_in[1],
+        );
         let cr = ux * vy - uy * vx;
         a2 += cr;
         cx += cr * (ux + vx);
@@ -98,9 +107,16 @@ pub fn halfplane_overlap(
     if a2 <= 0.0 {
         return None;
     }
-    let centroid = [c[0] + q_in[0] + cx / (3.0 * a2), c[1] + q_in[1] + cy / (3.0 * a2)];
+    let centroid = [
+        c[0] + q_in[0] + cx / (3.0 * a2),
+        c[1] + q_in[1] + cy / (3.0 * a2),
+    ];
     let width = ((q_out[0] - q_in[0]).powi(2) + (q_out[1] - q_in[1]).powi(2)).sqrt();
-    Some(WallOverlap { area: 0.5 * a2, centroid, width })
+    Some(WallOverlap {
+        area: 0.5 * a2,
+        centroid,
+        width,
+    })
 }
 
 #[cfg(test)]
@@ -116,8 +132,17 @@ mod tests {
         let delta = 1e-4;
         let th = PI / 4.0;
         let c = [0.3, half - delta];
-        let o = halfplane_overlap(&u, c, r, th, [th.cos(), th.sin()], [0.0, -1.0], -PI / 2.0, 0.0)
-            .unwrap();
+        let o = halfplane_overlap(
+            &u,
+            c,
+            r,
+            th,
+            [th.cos(), th.sin()],
+            [0.0, -1.0],
+            -PI / 2.0,
+            0.0,
+        )
+        .unwrap();
         assert!((o.area - 2.0 * half * delta).abs() < 1e-12, "{}", o.area);
         assert!((o.centroid[0] - 0.3).abs() < 1e-12 && (o.centroid[1] + delta / 2.0).abs() < 1e-12);
         assert!((o.width - 2.0 * half).abs() < 1e-12);
@@ -134,6 +159,8 @@ mod tests {
         let base = 2.0 * delta * (PI / 3.0).tan();
         assert!((o.area - 0.5 * base * delta).abs() < 1e-15);
         assert!((o.centroid[0] - (1.0 + delta / 3.0)).abs() < 1e-12);
-        assert!(halfplane_overlap(&u, [0.4, 0.0], 0.5, 0.0, [1.0, 0.0], [1.0, 0.0], 0.0, 1.0).is_none());
+        assert!(
+            halfplane_overlap(&u, [0.4, 0.0], 0.5, 0.0, [1.0, 0.0], [1.0, 0.0], 0.0, 1.0).is_none()
+        );
     }
 }

@@ -43,7 +43,13 @@ impl<'a> PolygonRef<'a> {
     /// A polygon at `c` with radius `r` and orientation `theta`.
     pub fn new(unit: &'a UnitPolygon, c: [f64; 2], r: f64, theta: f64) -> PolygonRef<'a> {
         let (s, co) = theta.sin_cos();
-        PolygonRef { c, r, theta, cs: [co, s], unit }
+        PolygonRef {
+            c,
+            r,
+            theta,
+            cs: [co, s],
+            unit,
+        }
     }
 }
 
@@ -89,7 +95,11 @@ pub const SMALL_POLYGON: usize = 8;
 pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> Facing {
     let dirs = &p.unit.dirs;
     let n = dirs.len();
-    let full = Facing { chain: Chain::Full, support: p.r, nearest: 0 };
+    let full = Facing {
+        chain: Chain::Full,
+        support: p.r,
+        nearest: 0,
+    };
     if d <= r_other {
         return full;
     }
@@ -110,7 +120,11 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
                 k0 = k;
             }
         }
-        return Facing { chain: Chain::Full, support: rs * best, nearest: k0 };
+        return Facing {
+            chain: Chain::Full,
+            support: rs * best,
+            nearest: k0,
+        };
     }
     let c2 = d * d - r_other * r_other;
     let (cb, sb) = if c2 <= rs * rs {
@@ -155,9 +169,17 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
         (prev(lo), count + 1)
     };
     if 2 * edges > n {
-        return Facing { chain: Chain::Full, support, nearest: k0 };
+        return Facing {
+            chain: Chain::Full,
+            support,
+            nearest: k0,
+        };
     }
-    Facing { chain: Chain::Range { start: lo, edges }, support, nearest: k0 }
+    Facing {
+        chain: Chain::Range { start: lo, edges },
+        support,
+        nearest: k0,
+    }
 }
 
 /// Write the fan (or the whole polygon) of `p` into `out`, in coordinates relative to `origin`,
@@ -175,7 +197,11 @@ fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &
             out.ensure(n);
             let start = if f.nearest == 0 { n - 1 } else { f.nearest - 1 };
             for u in p.unit.dirs[start..].iter().chain(&p.unit.dirs[..start]) {
-                out.push(ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1], owner);
+                out.push(
+                    ox + rc * u[0] - rs * u[1],
+                    oy + rs * u[0] + rc * u[1],
+                    owner,
+                );
             }
         }
         Chain::Range { start, edges } => {
@@ -266,7 +292,11 @@ mod tests {
             for k in 0..50 {
                 let phi = 0.13 * k as f64;
                 let f = select_chain(&a, [1.8 * phi.cos(), 1.8 * phi.sin()], 1.8, 1.0);
-                let exact = u.vertices([0.0, 0.0], 1.0, 0.4).iter().map(|v| v[0] * phi.cos() + v[1] * phi.sin()).fold(f64::MIN, f64::max);
+                let exact = u
+                    .vertices([0.0, 0.0], 1.0, 0.4)
+                    .iter()
+                    .map(|v| v[0] * phi.cos() + v[1] * phi.sin())
+                    .fold(f64::MIN, f64::max);
                 assert!((f.support - exact).abs() < 1e-12, "N={n} phi={phi}");
             }
         }
@@ -282,7 +312,10 @@ mod tests {
             if let Chain::Range { start, edges } = select_chain(&a, dir, 1.9, 1.0).chain {
                 let pitch = u.pitch();
                 let rel = (phi - (-2.0) - start as f64 * pitch).rem_euclid(2.0 * PI);
-                assert!(rel < edges as f64 * pitch, "phi={phi} start={start} edges={edges}");
+                assert!(
+                    rel < edges as f64 * pitch,
+                    "phi={phi} start={start} edges={edges}"
+                );
             }
         }
     }

@@ -65,7 +65,9 @@ impl UnitPolygon {
     /// All N vertices in world coordinates, counter-clockwise.
     pub fn vertices(&self, c: [f64; 2], r: f64, theta: f64) -> Vec<[f64; 2]> {
         let (s, co) = theta.sin_cos();
-        (0..self.dirs.len()).map(|k| self.vertex(k, c, r, [co, s])).collect()
+        (0..self.dirs.len())
+            .map(|k| self.vertex(k, c, r, [co, s]))
+            .collect()
     }
 }
 
@@ -78,11 +80,20 @@ mod tests {
         let (mut a, mut j) = (0.0, 0.0);
         for k in 0..v.len() {
             let p = [v[k][0] - c[0], v[k][1] - c[1]];
-            let q = [v[(k + 1) % v.len()][0] - c[0], v[(k + 1) % v.len()][1] - c[1]];
+            let q = [
+                v[(k + 1) % v.len()][0] - c[0],
+                v[(k + 1) % v.len()][1] - c[1],
+            ];
             let cr = p[0] * q[1] - p[1] * q[0];
             a += 0.5 * cr;
             // polar moment of the triangle (0, p, q) about the origin
-            j += cr / 12.0 * (p[0] * p[0] + p[0] * q[0] + q[0] * q[0] + p[1] * p[1] + p[1] * q[1] + q[1] * q[1]);
+            j += cr / 12.0
+                * (p[0] * p[0]
+                    + p[0] * q[0]
+                    + q[0] * q[0]
+                    + p[1] * p[1]
+                    + p[1] * q[1]
+                    + q[1] * q[1]);
         }
         (a, rho * j)
     }
@@ -97,9 +108,15 @@ mod tests {
             let rho = 2830.0;
             let (a, i) = numeric_area_inertia(&v, c, rho);
             let exact_a = polygon_area(n, r);
-            assert!((a - exact_a).abs() < 1e-12 * exact_a, "N={n}: {a} vs {exact_a}");
+            assert!(
+                (a - exact_a).abs() < 1e-12 * exact_a,
+                "N={n}: {a} vs {exact_a}"
+            );
             let exact_i = polygon_inertia(n, r, rho * exact_a);
-            assert!((i - exact_i).abs() < 1e-10 * exact_i, "N={n}: {i} vs {exact_i}");
+            assert!(
+                (i - exact_i).abs() < 1e-10 * exact_i,
+                "N={n}: {i} vs {exact_i}"
+            );
         }
     }
 

@@ -12,6 +12,11 @@
 
 use super::{Instability, SimError, World};
 
+/// `x` is above `limit` or NaN.
+fn beyond(x: f64, limit: f64) -> bool {
+    x.is_nan() || x > limit
+}
+
 impl World {
     /// Check the block maxima of the last force evaluation.
     pub(super) fn check(&self) -> Result<(), SimError> {
@@ -31,10 +36,16 @@ impl World {
         }
         let lim = self.limits;
         if overlap > lim.max_overlap_fraction {
-            return Err(self.unstable(Instability::Overlap { fraction: overlap, limit: lim.max_overlap_fraction }));
+            return Err(self.unstable(Instability::Overlap {
+                fraction: overlap,
+                limit: lim.max_overlap_fraction,
+            }));
         }
         if step_frac > lim.max_step_fraction {
-            return Err(self.unstable(Instability::Runaway { fraction: step_frac, limit: lim.max_step_fraction }));
+            return Err(self.unstable(Instability::Runaway {
+                fraction: step_frac,
+                limit: lim.max_step_fraction,
+            }));
         }
         Ok(())
     }
@@ -46,7 +57,11 @@ impl World {
         match &reason {
             Instability::NonFinite => {
                 for k in 0..g.len() {
-                    let finite = g.pos[k].iter().chain(&g.vel[k]).chain(&g.acc[k]).all(|v| v.is_finite())
+                    let finite = g.pos[k]
+                        .iter()
+                        .chain(&g.vel[k])
+                        .chain(&g.acc[k])
+                        .all(|v| v.is_finite())
                         && g.theta[k].is_finite();
                     if !finite {
                         ids.push(k as u32);
@@ -56,13 +71,13 @@ impl World {
             Instability::Overlap { limit, .. } => {
                 for p in &self.nl.pairs {
                     let (i, j) = (p.i as usize, p.j as usize);
-                    if p.active && !(p.area / g.area[i].min(g.area[j]) <= *limit) {
+                    if p.active && beyond(p.area / g.area[i].min(g.area[j]), *limit) {
                         ids.push(p.i);
                         ids.push(p.j);
                     }
                 }
                 for (k, ws) in self.wall_slots.iter().enumerate() {
-                    if ws.iter().any(|s| !(s.area / g.area[k] <= *limit)) {
+                    if ws.iter().any(|s| beyond(s.area / g.area[k], *limit)) {
                         ids.push(k as u32);
                     }
                 }
@@ -70,7 +85,10 @@ impl World {
             Instability::Runaway { limit, .. } => {
                 for k in 0..g.len() {
                     let v = g.vel[k];
-                    if !((v[0] * v[0] + v[1] * v[1]).sqrt() * self.dt / g.radius[k] <= *limit) {
+                    if beyond(
+                        (v[0] * v[0] + v[1] * v[1]).sqrt() * self.dt / g.radius[k],
+                        *limit,
+                    ) {
                         ids.push(k as u32);
                     }
                 }
@@ -78,6 +96,11 @@ impl World {
         }
         ids.sort_unstable();
         ids.dedup();
-        SimError::Unstable { time: self.time, step: self.steps, grains: ids, reason }
+        SimError::Unstable {
+            time: self.time,
+            step: self.steps,
+            grains: ids,
+            reason,
+        }
     }
 }

@@ -71,7 +71,10 @@ pub struct ServoParams {
 
 impl Default for ServoParams {
     fn default() -> Self {
-        ServoParams { relaxation: 0.05, max_velocity: 0.2 }
+        ServoParams {
+            relaxation: 0.05,
+            max_velocity: 0.2,
+        }
     }
 }
 
@@ -88,7 +91,10 @@ pub struct StabilityLimits {
 
 impl Default for StabilityLimits {
     fn default() -> Self {
-        StabilityLimits { max_overlap_fraction: 0.05, max_step_fraction: 0.05 }
+        StabilityLimits {
+            max_overlap_fraction: 0.05,
+            max_step_fraction: 0.05,
+        }
     }
 }
 
@@ -102,7 +108,11 @@ fn check(name: &'static str, value: f64, ok: bool, allowed: &'static str) -> Res
     if ok && value.is_finite() {
         Ok(())
     } else {
-        Err(SimError::InvalidParameter { name, value, allowed })
+        Err(SimError::InvalidParameter {
+            name,
+            value,
+            allowed,
+        })
     }
 }
 
@@ -110,17 +120,34 @@ impl WorldConfig {
     /// Validate everything but the time step (which needs the grains).
     pub fn validate(&self) -> Result<(), SimError> {
         let p = &self.params;
-        check("youngs_modulus", p.youngs_modulus, p.youngs_modulus > 0.0, "> 0 N/m")?;
+        check(
+            "youngs_modulus",
+            p.youngs_modulus,
+            p.youngs_modulus > 0.0,
+            "> 0 N/m",
+        )?;
         check("density", p.density, p.density > 0.0, "> 0 kg/m²")?;
         check("damping", p.damping, p.damping >= 0.0, ">= 0")?;
-        check("tangential_stiffness", p.tangential_stiffness, p.tangential_stiffness >= 0.0, ">= 0 N/m")?;
+        check(
+            "tangential_stiffness",
+            p.tangential_stiffness,
+            p.tangential_stiffness >= 0.0,
+            ">= 0 N/m",
+        )?;
         check("friction", p.friction, p.friction >= 0.0, ">= 0")?;
         check("dt", self.dt, self.dt > 0.0, "> 0 s")?;
         check("gravity", self.gravity, true, "finite")?;
         let w = &self.walls;
-        for (n, v) in [("left", w.left), ("right", w.right), ("bottom", w.bottom), ("top", w.top)] {
+        for (n, v) in [
+            ("left", w.left),
+            ("right", w.right),
+            ("bottom", w.bottom),
+            ("top", w.top),
+        ] {
             if !v.is_finite() {
-                return Err(SimError::InvalidWalls(format!("{n} wall position {v} is not finite")));
+                return Err(SimError::InvalidWalls(format!(
+                    "{n} wall position {v} is not finite"
+                )));
             }
         }
         if !(w.left < w.right && w.bottom < w.top) {
@@ -166,15 +193,29 @@ mod tests {
     #[test]
     fn validation_names_the_field() {
         let cfg = WorldConfig {
-            params: MaterialParams { friction: -1.0, ..MaterialParams::default() },
+            params: MaterialParams {
+                friction: -1.0,
+                ..MaterialParams::default()
+            },
             dt: 1e-6,
             gravity: 9.81,
-            walls: BoxWalls { left: 0.0, right: 1.0, bottom: 0.0, top: 1.0 },
+            walls: BoxWalls {
+                left: 0.0,
+                right: 1.0,
+                bottom: 0.0,
+                top: 1.0,
+            },
             threads: 1,
         };
         let e = cfg.validate().unwrap_err();
         assert!(e.to_string().contains("friction"), "{e}");
-        let g = GrainInit { sides: 2, radius: 1.0, x: 0.0, y: 0.0, angle: 0.0 };
+        let g = GrainInit {
+            sides: 2,
+            radius: 1.0,
+            x: 0.0,
+            y: 0.0,
+            angle: 0.0,
+        };
         assert!(g.validate(7).unwrap_err().to_string().contains("grain 7"));
     }
 }

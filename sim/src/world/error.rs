@@ -36,11 +36,17 @@ impl fmt::Display for Instability {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimError {
     /// dt above the stability bound 0.1·π·√(m_min/Y).
-    #[error("time step dt = {dt:.4e} s exceeds the stability bound 0.1·π·√(m_min/Y) = {bound:.4e} s")]
+    #[error(
+        "time step dt = {dt:.4e} s exceeds the stability bound 0.1·π·√(m_min/Y) = {bound:.4e} s"
+    )]
     InvalidTimeStep { dt: f64, bound: f64 },
     /// A scalar parameter out of its allowed range.
     #[error("invalid parameter {name} = {value}: must be {allowed}")]
-    InvalidParameter { name: &'static str, value: f64, allowed: &'static str },
+    InvalidParameter {
+        name: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
     /// A grain with invalid geometry or position.
     #[error("invalid grain {index}: {reason}")]
     InvalidGrain { index: usize, reason: String },
@@ -52,5 +58,10 @@ pub enum SimError {
     ThreadPool { threads: usize, message: String },
     /// The simulation went unstable at `time` (after step `step`).
     #[error("unstable at t = {time:.6e} s (step {step}): {reason}; grains {grains:?}")]
-    Unstable { time: f64, step: u64, grains: Vec<u32>, reason: Instability },
+    Unstable {
+        time: f64,
+        step: u64,
+        grains: Vec<u32>,
+        reason: Instability,
+    },
 }

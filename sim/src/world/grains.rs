@@ -109,7 +109,13 @@ mod tests {
         let init: Vec<GrainInit> = [6, 64, 6, 5]
             .iter()
             .enumerate()
-            .map(|(k, &n)| GrainInit { sides: n, radius: 0.0025, x: k as f64, y: 0.0, angle: 4.0 })
+            .map(|(k, &n)| GrainInit {
+                sides: n,
+                radius: 0.0025,
+                x: k as f64,
+                y: 0.0,
+                angle: 4.0,
+            })
             .collect();
         let g = Grains::new(&init, &MaterialParams::default());
         assert_eq!(g.shapes.len(), 3);

@@ -20,7 +20,8 @@ pub mod step;
 pub mod walls;
 
 pub use config::{
-    stable_dt_bound, BoxWalls, GrainInit, MaterialParams, ServoParams, StabilityLimits, WallControl, WorldConfig,
+    stable_dt_bound, BoxWalls, GrainInit, MaterialParams, ServoParams, StabilityLimits,
+    WallControl, WorldConfig,
 };
 pub use error::{Instability, SimError};
 pub use output::ContactStats;
@@ -83,7 +84,10 @@ impl World {
     pub fn new(cfg: WorldConfig, grains: &[GrainInit]) -> Result<World, SimError> {
         cfg.validate()?;
         if grains.is_empty() {
-            return Err(SimError::InvalidGrain { index: 0, reason: "no grains".into() });
+            return Err(SimError::InvalidGrain {
+                index: 0,
+                reason: "no grains".into(),
+            });
         }
         for (k, g) in grains.iter().enumerate() {
             g.validate(k)?;
@@ -95,7 +99,9 @@ impl World {
             return Err(SimError::InvalidTimeStep { dt: cfg.dt, bound });
         }
         let threads = if cfg.threads == 0 {
-            std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
         } else {
             cfg.threads
         };
@@ -104,7 +110,10 @@ impl World {
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
-                    .map_err(|e| SimError::ThreadPool { threads, message: e.to_string() })?,
+                    .map_err(|e| SimError::ThreadPool {
+                        threads,
+                        message: e.to_string(),
+                    })?,
             )
         } else {
             None
@@ -120,7 +129,13 @@ impl World {
             grains: g,
             nl: NeighborList::new(skin),
             walls: WallState::new(&cfg.walls),
-            wall_slots: vec![[WallSlot { a_prev: -1.0, ..Default::default() }; 4]; n],
+            wall_slots: vec![
+                [WallSlot {
+                    a_prev: -1.0,
+                    ..Default::default()
+                }; 4];
+                n
+            ],
             servo: ServoParams::default(),
             limits: StabilityLimits::default(),
             threads,
@@ -239,7 +254,11 @@ impl World {
 
     /// Mass of the lightest grain [kg].
     pub fn min_mass(&self) -> f64 {
-        self.grains.mass.iter().cloned().fold(f64::INFINITY, f64::min)
+        self.grains
+            .mass
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Total mass [kg].

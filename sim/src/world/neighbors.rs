@@ -58,7 +58,10 @@ pub struct NeighborList {
 impl NeighborList {
     /// Empty list with skin `skin`.
     pub fn new(skin: f64) -> NeighborList {
-        NeighborList { skin, ..Default::default() }
+        NeighborList {
+            skin,
+            ..Default::default()
+        }
     }
 
     /// Rebuild from the current positions, carrying over the history of surviving pairs.
@@ -75,7 +78,12 @@ impl NeighborList {
             return;
         }
         let rmax = g.max_radius();
-        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let (mut x0, mut y0, mut x1, mut y1) = (
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        );
         for p in &g.pos {
             x0 = x0.min(p[0]);
             y0 = y0.min(p[1]);
@@ -121,7 +129,9 @@ impl NeighborList {
             for yy in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
                 for xx in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
                     let cc = yy * nx + xx;
-                    for &j in &self.cell_items[self.cell_start[cc] as usize..self.cell_start[cc + 1] as usize] {
+                    for &j in &self.cell_items
+                        [self.cell_start[cc] as usize..self.cell_start[cc + 1] as usize]
+                    {
                         if (j as usize) <= i {
                             continue;
                         }
@@ -145,7 +155,11 @@ impl NeighborList {
                 }
                 let slot = match self.old.get(old_at) {
                     Some(o) if o.i as usize == i && o.j == j => *o,
-                    _ => PairSlot { i: i as u32, j, ..Default::default() },
+                    _ => PairSlot {
+                        i: i as u32,
+                        j,
+                        ..Default::default()
+                    },
                 };
                 self.pairs.push(slot);
             }
@@ -185,11 +199,19 @@ mod tests {
         let mut init = Vec::new();
         let mut s = 12345u64;
         let mut rnd = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         for _ in 0..400 {
-            init.push(GrainInit { sides: 6, radius: 0.002 + 0.003 * rnd(), x: 0.2 * rnd(), y: 0.1 * rnd(), angle: 0.0 });
+            init.push(GrainInit {
+                sides: 6,
+                radius: 0.002 + 0.003 * rnd(),
+                x: 0.2 * rnd(),
+                y: 0.1 * rnd(),
+                angle: 0.0,
+            });
         }
         let mut g = Grains::new(&init, &MaterialParams::default());
         let mut nl = NeighborList::new(0.001);

@@ -84,20 +84,24 @@ impl World {
         out.tangential_force.clear();
         out.overlap_area.clear();
         out.sliding.clear();
-        let mut push = |i: u32, j: u32, p: [f64; 2], n: [f64; 2], fnorm: f64, ft: f64, a: f64, sl: bool| {
-            out.i.push(i);
-            out.j.push(j);
-            out.x.push(p[0] as f32);
-            out.y.push(p[1] as f32);
-            out.nx.push(n[0] as f32);
-            out.ny.push(n[1] as f32);
-            out.normal_force.push(fnorm as f32);
-            out.tangential_force.push(ft as f32);
-            out.overlap_area.push(a as f32);
-            out.sliding.push(sl);
-        };
+        let mut push =
+            |i: u32, j: u32, p: [f64; 2], n: [f64; 2], fnorm: f64, ft: f64, a: f64, sl: bool| {
+                out.i.push(i);
+                out.j.push(j);
+                out.x.push(p[0] as f32);
+                out.y.push(p[1] as f32);
+                out.nx.push(n[0] as f32);
+                out.ny.push(n[1] as f32);
+                out.normal_force.push(fnorm as f32);
+                out.tangential_force.push(ft as f32);
+                out.overlap_area.push(a as f32);
+                out.sliding.push(sl);
+            };
         // wall ids in increasing order
-        let mut wall_order: Vec<(u32, usize)> = WALLS.iter().map(|w| (w.id(), super::walls::index(*w))).collect();
+        let mut wall_order: Vec<(u32, usize)> = WALLS
+            .iter()
+            .map(|w| (w.id(), super::walls::index(*w)))
+            .collect();
         wall_order.sort_unstable();
         let pairs = &self.nl.pairs;
         let mut k = 0;

@@ -46,8 +46,20 @@ pub fn compute_pair(
         }
         return 0.0;
     }
-    let a = PolygonRef { c: [pi[0], pi[1]], r: ri, theta: g.theta[i], cs: [pi[2], pi[3]], unit: &g.shapes[g.shape[i] as usize] };
-    let b = PolygonRef { c: [pj[0], pj[1]], r: rj, theta: g.theta[j], cs: [pj[2], pj[3]], unit: &g.shapes[g.shape[j] as usize] };
+    let a = PolygonRef {
+        c: [pi[0], pi[1]],
+        r: ri,
+        theta: g.theta[i],
+        cs: [pi[2], pi[3]],
+        unit: &g.shapes[g.shape[i] as usize],
+    };
+    let b = PolygonRef {
+        c: [pj[0], pj[1]],
+        r: rj,
+        theta: g.theta[j],
+        cs: [pj[2], pj[3]],
+        unit: &g.shapes[g.shape[j] as usize],
+    };
     let Some(o) = polygon_overlap(&a, &b, s) else {
         open(slot, out);
         return 0.0;
@@ -70,20 +82,44 @@ pub fn compute_pair(
     let la = (ra[0] * ra[0] + ra[1] * ra[1]).sqrt();
     let lb = (rb[0] * rb[0] + rb[1] * rb[1]).sqrt();
     let l = characteristic_length(la, lb);
-    let rate = if slot.a_prev < 0.0 { 0.0 } else { (o.area - slot.a_prev) / dt };
+    let rate = if slot.a_prev < 0.0 {
+        0.0
+    } else {
+        (o.area - slot.a_prev) / dt
+    };
     let m_eff = 1.0 / (g.inv_mass[i] + g.inv_mass[j]);
-    let fn_ = normal_force(params.youngs_modulus, params.damping, m_eff, o.area, rate, l).total;
+    let fn_ = normal_force(
+        params.youngs_modulus,
+        params.damping,
+        m_eff,
+        o.area,
+        rate,
+        l,
+    )
+    .total;
     let (vi, vj) = (g.vel[i], g.vel[j]);
     let vrel = [
         vj[0] - vj[2] * rb[1] - (vi[0] - vi[2] * ra[1]),
         vj[1] + vj[2] * rb[0] - (vi[1] + vi[2] * ra[0]),
     ];
     let vt = vrel[0] * t[0] + vrel[1] * t[1];
-    let tan = cundall_strack(slot.ft, params.tangential_stiffness, dt, vt, params.friction, fn_);
+    let tan = cundall_strack(
+        slot.ft,
+        params.tangential_stiffness,
+        dt,
+        vt,
+        params.friction,
+        fn_,
+    );
     let f = [fn_ * n[0] + tan.force * t[0], fn_ * n[1] + tan.force * t[1]];
     slot.ft = tan.force;
     slot.a_prev = o.area;
-    *out = [f[0], f[1], -(ra[0] * f[1] - ra[1] * f[0]), rb[0] * f[1] - rb[1] * f[0]];
+    *out = [
+        f[0],
+        f[1],
+        -(ra[0] * f[1] - ra[1] * f[0]),
+        rb[0] * f[1] - rb[1] * f[0],
+    ];
     slot.p = p;
     slot.n = n;
     slot.fnorm = fn_;
@@ -100,8 +136,20 @@ mod tests {
 
     fn two(dx: f64, vy_rel: f64) -> Grains {
         let init = [
-            GrainInit { sides: 4, radius: 0.005, x: 0.0, y: 0.0, angle: std::f64::consts::FRAC_PI_4 },
-            GrainInit { sides: 4, radius: 0.005, x: dx, y: 0.0, angle: std::f64::consts::FRAC_PI_4 },
+            GrainInit {
+                sides: 4,
+                radius: 0.005,
+                x: 0.0,
+                y: 0.0,
+                angle: std::f64::consts::FRAC_PI_4,
+            },
+            GrainInit {
+                sides: 4,
+                radius: 0.005,
+                x: dx,
+                y: 0.0,
+                angle: std::f64::consts::FRAC_PI_4,
+            },
         ];
         let mut g = Grains::new(&init, &MaterialParams::default());
         g.vel[1][1] = vy_rel;
@@ -113,7 +161,12 @@ mod tests {
         let side = 0.005 * 2f64.sqrt();
         let delta = 1e-6;
         let g = two(side - delta, 0.0);
-        let mut slot = PairSlot { i: 0, j: 1, a_prev: -1.0, ..Default::default() };
+        let mut slot = PairSlot {
+            i: 0,
+            j: 1,
+            a_prev: -1.0,
+            ..Default::default()
+        };
         let mut s = Scratch::default();
         let p = MaterialParams::default();
         let mut out = [0.0; 4];
@@ -125,7 +178,11 @@ mod tests {
         assert!(slot.n[1].abs() <= 1.01 * delta / side, "{:?}", slot.n);
         // l = 4·(side/2)²/side = side (P at the middle of the face, |r| ≈ side/2)
         let expect = p.youngs_modulus * side * delta / (side - delta);
-        assert!((slot.fnorm - expect).abs() < 1e-6 * expect, "{} vs {expect}", slot.fnorm);
+        assert!(
+            (slot.fnorm - expect).abs() < 1e-6 * expect,
+            "{} vs {expect}",
+            slot.fnorm
+        );
         let lever = 0.5 * side;
         assert!(out[2].abs() <= 1.01 * lever * slot.fnorm * delta / side);
         assert!(out[3].abs() <= 1.01 * lever * slot.fnorm * delta / side);
@@ -135,16 +192,35 @@ mod tests {
     fn sliding_contact_opposes_relative_motion() {
         let side = 0.005 * 2f64.sqrt();
         let g = two(side - 1e-6, 10.0); // j moves up relative to i; t = (0, 1) for n = +x
-        let mut slot = PairSlot { i: 0, j: 1, a_prev: -1.0, ..Default::default() };
+        let mut slot = PairSlot {
+            i: 0,
+            j: 1,
+            a_prev: -1.0,
+            ..Default::default()
+        };
         let mut s = Scratch::default();
         let mut out = [0.0; 4];
-        compute_pair(&mut slot, &mut out, &g, &MaterialParams::default(), 1e-6, &mut s);
+        compute_pair(
+            &mut slot,
+            &mut out,
+            &g,
+            &MaterialParams::default(),
+            1e-6,
+            &mut s,
+        );
         assert!(slot.sliding);
         assert!(out[1] < 0.0, "friction on j must point down: {out:?}");
         assert!((slot.ft.abs() - 0.5 * slot.fnorm).abs() < 1e-9 * slot.fnorm);
         // separated pairs drop their history
         let g2 = two(0.02, 0.0);
-        compute_pair(&mut slot, &mut out, &g2, &MaterialParams::default(), 1e-6, &mut s);
+        compute_pair(
+            &mut slot,
+            &mut out,
+            &g2,
+            &MaterialParams::default(),
+            1e-6,
+            &mut s,
+        );
         assert!(!slot.active && slot.ft == 0.0 && out == [0.0; 4]);
     }
 }

@@ -25,9 +25,16 @@ impl World {
     /// Relax until the largest overlap (A / area of the smaller grain) is below
     /// `target_fraction`, for at most `max_steps` steps; returns the steps taken. Velocities and
     /// contact histories are zero afterwards; the clock is reset to t = 0, step 0.
-    pub fn relax_overlaps(&mut self, target_fraction: f64, max_steps: usize) -> Result<usize, SimError> {
+    pub fn relax_overlaps(
+        &mut self,
+        target_fraction: f64,
+        max_steps: usize,
+    ) -> Result<usize, SimError> {
         let limits = self.limits;
-        self.limits = StabilityLimits { max_overlap_fraction: f64::INFINITY, max_step_fraction: f64::INFINITY };
+        self.limits = StabilityLimits {
+            max_overlap_fraction: f64::INFINITY,
+            max_step_fraction: f64::INFINITY,
+        };
         let dt0 = self.dt;
         let step_cap = RELAX_STEP_FRACTION * self.grains.min_radius();
         let (alpha0, f_alpha, n_min, f_inc, f_dec) = (0.1, 0.99, 5, 1.1, 0.5);
@@ -55,7 +62,11 @@ impl World {
                     alpha *= f_alpha;
                     self.dt = (self.dt * f_inc).min(RELAX_MAX_DT_FACTOR * dt0);
                 }
-                let mix = if an > 0.0 { alpha * (vn / an).sqrt() } else { 0.0 };
+                let mix = if an > 0.0 {
+                    alpha * (vn / an).sqrt()
+                } else {
+                    0.0
+                };
                 for k in 0..g.len() {
                     let a = g.acc[k];
                     let v = &mut g.vel[k];

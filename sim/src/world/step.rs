@@ -64,10 +64,14 @@ impl World {
         let h = 0.5 * dt;
         let g = &mut self.grains;
         let refp = &self.nl.ref_pos;
-        let work = |((((pos, th), vel), acc), (rp, part)): (
-            (((&mut [[f64; 4]], &mut [f64]), &mut [[f64; 3]]), &[[f64; 3]]),
-            (&[[f64; 2]], &mut BlockPartial),
-        )| {
+        type DriftBlock<'a> = (
+            (
+                ((&'a mut [[f64; 4]], &'a mut [f64]), &'a mut [[f64; 3]]),
+                &'a [[f64; 3]],
+            ),
+            (&'a [[f64; 2]], &'a mut BlockPartial),
+        );
+        let work = |((((pos, th), vel), acc), (rp, part)): DriftBlock<'_>| {
             let mut md: f64 = 0.0;
             let mut bad = false;
             for k in 0..pos.len() {
@@ -140,7 +144,10 @@ impl World {
         let params = self.params;
         let grains = &self.grains;
         // 4. pairs
-        type PairBlock<'a> = ((&'a mut [super::neighbors::PairSlot], &'a mut [[f64; 4]]), &'a mut BlockPartial);
+        type PairBlock<'a> = (
+            (&'a mut [super::neighbors::PairSlot], &'a mut [[f64; 4]]),
+            &'a mut BlockPartial,
+        );
         let pair_work = |((block, res), part): PairBlock<'_>| {
             SCRATCH.with(|s| {
                 let s = &mut *s.borrow_mut();
@@ -162,22 +169,37 @@ impl World {
                     .zip(pparts.par_iter_mut())
                     .for_each(pair_work)
             }),
-            None => pairs.chunks_mut(PAIR_BLOCK).zip(results.chunks_mut(PAIR_BLOCK)).zip(pparts.iter_mut()).for_each(pair_work),
+            None => pairs
+                .chunks_mut(PAIR_BLOCK)
+                .zip(results.chunks_mut(PAIR_BLOCK))
+                .zip(pparts.iter_mut())
+                .for_each(pair_work),
         }
         // 5. gather, walls, gravity, second half kick
         let results = &self.nl.results;
         let adj = &self.nl.adj;
         let adj_start = &self.nl.adj_start;
-        let offsets = [self.walls.offset(0), self.walls.offset(1), self.walls.offset(2), self.walls.offset(3)];
+        let offsets = [
+            self.walls.offset(0),
+            self.walls.offset(1),
+            self.walls.offset(2),
+            self.walls.offset(3),
+        ];
         let gravity = self.gravity;
         let g = &mut self.grains;
         // shared read-only columns; `vel` and `acc` are borrowed exclusively below
-        let (pos_c, theta_c, radius_c, shape_c, shapes_c) = (&g.pos, &g.theta, &g.radius, &g.shape, &g.shapes);
-        let (mass_c, inv_mass_c, inv_inertia_c, area_c) = (&g.mass, &g.inv_mass, &g.inv_inertia, &g.area);
-        let gather = |(bi, ((vel, acc), (ws, part))): (
+        let (pos_c, theta_c, radius_c, shape_c, shapes_c) =
+            (&g.pos, &g.theta, &g.radius, &g.shape, &g.shapes);
+        let (mass_c, inv_mass_c, inv_inertia_c, area_c) =
+            (&g.mass, &g.inv_mass, &g.inv_inertia, &g.area);
+        type GatherBlock<'a> = (
             usize,
-            ((&mut [[f64; 3]], &mut [[f64; 3]]), (&mut [[walls::WallSlot; 4]], &mut BlockPartial)),
-        )| {
+            (
+                (&'a mut [[f64; 3]], &'a mut [[f64; 3]]),
+                (&'a mut [[walls::WallSlot; 4]], &'a mut BlockPartial),
+            ),
+        );
+        let gather = |(bi, ((vel, acc), (ws, part))): GatherBlock<'_>| {
             let base = bi * GRAIN_BLOCK;
             let mut out = BlockPartial::default();
             for k in 0..vel.len() {
@@ -208,7 +230,18 @@ impl World {
                         }
                         continue;
                     }
-                    let (f, t) = wall_contact(slot, w, offsets[w], unit, pos, theta_c[gi], r, m, &params, dt);
+                    let (f, t) = wall_contact(
+                        slot,
+                        w,
+                        offsets[w],
+                        unit,
+                        pos,
+                        theta_c[gi],
+                        r,
+                        m,
+                        &params,
+                        dt,
+                    );
                     if slot.area > 0.0 {
                         fx += f[0];
                         fy += f[1];
@@ -220,14 +253,22 @@ impl World {
                     }
                 }
                 fy -= m * gravity;
-                let a = [fx * inv_mass_c[gi], fy * inv_mass_c[gi], tq * inv_inertia_c[gi]];
+                let a = [
+                    fx * inv_mass_c[gi],
+                    fy * inv_mass_c[gi],
+                    tq * inv_inertia_c[gi],
+                ];
                 acc[k] = a;
                 let v = &mut vel[k];
                 v[0] += a[0] * h;
                 v[1] += a[1] * h;
                 v[2] += a[2] * h;
                 let speed2 = v[0] * v[0] + v[1] * v[1];
-                out.bad |= !(speed2.is_finite() && v[2].is_finite() && a[0].is_finite() && a[1].is_finite() && a[2].is_finite());
+                out.bad |= !(speed2.is_finite()
+                    && v[2].is_finite()
+                    && a[0].is_finite()
+                    && a[1].is_finite()
+                    && a[2].is_finite());
                 out.max_step_frac = out.max_step_frac.max(speed2.sqrt() * dt / r);
             }
             *part = out;

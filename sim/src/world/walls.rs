@@ -107,7 +107,8 @@ impl WallState {
                     let err = self.pressure(k) - pressure;
                     let vmax = servo.max_velocity;
                     let v_out = if self.stiffness[k] > 0.0 {
-                        (servo.relaxation * err * self.length(k) / (self.stiffness[k] * dt)).clamp(-vmax, vmax)
+                        (servo.relaxation * err * self.length(k) / (self.stiffness[k] * dt))
+                            .clamp(-vmax, vmax)
                     } else if err < 0.0 {
                         -vmax
                     } else {
@@ -165,7 +166,11 @@ pub fn wall_contact(
     };
     let ra = [o.centroid[0] - c[0], o.centroid[1] - c[1]];
     let l = wall_characteristic_length((ra[0] * ra[0] + ra[1] * ra[1]).sqrt());
-    let rate = if slot.a_prev < 0.0 { 0.0 } else { (o.area - slot.a_prev) / dt };
+    let rate = if slot.a_prev < 0.0 {
+        0.0
+    } else {
+        (o.area - slot.a_prev) / dt
+    };
     let fn_ = normal_force(params.youngs_modulus, params.damping, mass, o.area, rate, l).total;
     let f = [-fn_ * n[0], -fn_ * n[1]];
     *slot = WallSlot {
@@ -173,7 +178,11 @@ pub fn wall_contact(
         area: o.area,
         p: o.centroid,
         fnorm: fn_,
-        stiffness: if l > 0.0 { params.youngs_modulus * o.width / l } else { 0.0 },
+        stiffness: if l > 0.0 {
+            params.youngs_modulus * o.width / l
+        } else {
+            0.0
+        },
     };
     (f, ra[0] * f[1] - ra[1] * f[0])
 }
@@ -184,8 +193,13 @@ mod tests {
 
     #[test]
     fn geometry_of_the_box() {
-        let w = WallState::new(&BoxWalls { left: -0.2, right: 0.2, bottom: 0.0, top: 1.0 });
-        assert_eq!(w.length(0), 0.4 as f64);
+        let w = WallState::new(&BoxWalls {
+            left: -0.2,
+            right: 0.2,
+            bottom: 0.0,
+            top: 1.0,
+        });
+        assert!((w.length(0) - 0.4).abs() < 1e-15);
         assert!((w.length(1) - 1.0).abs() < 1e-15);
         // a point inside the box is outside every wall half-plane
         for k in 0..4 {
@@ -199,7 +213,12 @@ mod tests {
 
     #[test]
     fn servo_moves_towards_target() {
-        let mut w = WallState::new(&BoxWalls { left: -0.2, right: 0.2, bottom: 0.0, top: 1.0 });
+        let mut w = WallState::new(&BoxWalls {
+            left: -0.2,
+            right: 0.2,
+            bottom: 0.0,
+            top: 1.0,
+        });
         w.control[2] = WallControl::Servo { pressure: 100.0 };
         w.control[3] = WallControl::Servo { pressure: 100.0 };
         let sp = ServoParams::default();
