@@ -47,7 +47,10 @@ pub fn halfplane_overlap(
     let depth = |v: [f64; 2]| v[0] * n[0] + v[1] * n[1] + sc;
     // nearest vertex to n: round((φ_n − θ)·N/2π) mod N, with φ_n − θ ∈ [−3π, 3π]
     let x = (normal_angle - theta) * (nv as f64 / (2.0 * PI)) + (2 * nv) as f64 + 0.5;
-    let kstar = (x as usize) % nv;
+    let mut kstar = x as usize; // in [0, 4N): reduce without an integer division
+    while kstar >= nv {
+        kstar -= nv;
+    }
     if depth(rel(kstar)) <= 0.0 {
         return None;
     }

@@ -14,16 +14,14 @@
 //! Ã = conv{c_A, v_klo, …, v_khi+1} = A ∩ sector satisfies A ∩ L ⊂ Ã ⊂ A, hence
 //! Ã ∩ B̃ = A ∩ B exactly, as long as the fan is convex (chain span ≤ π; otherwise the whole
 //! polygon is used). The fan's two radii are labelled artificial and never produce contact
-//! points. The window is applied with dot products against cos(β + m), the margin
+//! points. The window is applied with dot products against cos β − m, the margin
 //! m = [`super::angle::SELECT_MARGIN`] making it conservative against rounding; a separating-axis
 //! test along the line of centres (the supports of both polygons) rejects most near misses
 //! before any clipping.
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 
-use super::angle::fast_atan2;
-#[cfg(test)]
-use super::angle::SELECT_MARGIN;
+use super::angle::{fast_atan2, SELECT_MARGIN};
 use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
 use super::shape::UnitPolygon;
 use std::f64::consts::PI;
@@ -68,10 +66,6 @@ pub enum Chain {
     Range { start: usize, edges: usize },
 }
 
-/// cos and sin of [`SELECT_MARGIN`].
-const COS_MARGIN: f64 = 0.999_999_500_000_041_7;
-const SIN_MARGIN: f64 = 0.000_999_999_833_333_341_7;
-
 /// The chain of a polygon facing its neighbour, and its support h(d̂) = max_k r·u_k·d̂ along the
 /// direction d̂ to the neighbour (the polygon's extent towards it; r where not computed).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,7 +82,8 @@ pub const SMALL_POLYGON: usize = 8;
 
 /// Select the chain of polygon `p` facing a circle of radius `r_other` whose centre is at offset
 /// `dir` (length `d`) from p's centre (module docs). The window ψ ± β is applied without
-/// angles: a vertex direction u_k lies in it iff u_k·d̂ ≥ cos(β + margin), with cos β from the
+/// angles: a vertex direction u_k is taken when u_k·d̂ ≥ cos β − margin (a window of at least
+/// β + margin), with cos β from the
 /// circle geometry; polygons of at most [`SMALL_POLYGON`] sides are used whole (brute-force
 /// support); for larger N the vertex nearest d̂ is found by
 /// [`fast_atan2`] (checked against its two neighbours) otherwise.
@@ -127,13 +122,13 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
         };
     }
     let c2 = d * d - r_other * r_other;
-    let (cb, sb) = if c2 <= rs * rs {
-        (c2.sqrt() * inv_d, r_other * inv_d)
+    let cb = if c2 <= rs * rs {
+        c2.sqrt() * inv_d
     } else {
-        let ca = ((rs * rs + c2) / (2.0 * rs * d)).clamp(-1.0, 1.0);
-        (ca, (1.0 - ca * ca).max(0.0).sqrt())
+        ((rs * rs + c2) * inv_d / (2.0 * rs)).clamp(-1.0, 1.0)
     };
-    let cos_w = cb * COS_MARGIN - sb * SIN_MARGIN; // cos(β + margin)
+    // threshold for u_k·d̂: since |d arccos x/dx| ≥ 1, arccos(cos β − m) ≥ β + m
+    let cos_w = cb - SELECT_MARGIN;
     if cos_w <= 0.0 {
         return full;
     }
@@ -141,7 +136,10 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
     let prev = |k: usize| if k == 0 { n - 1 } else { k - 1 };
     let (k0, best) = {
         let x = fast_atan2(ly, lx) * (n as f64 / (2.0 * PI)) + (2 * n) as f64 + 0.5;
-        let mut k0 = (x as usize) % n;
+        let mut k0 = x as usize; // in [n, 3n]: reduce without an integer division
+        while k0 >= n {
+            k0 -= n;
+        }
         let mut best = dot(k0);
         for k in [prev(k0), next(k0)] {
             let v = dot(k);
@@ -276,12 +274,6 @@ mod tests {
         }
         // deep overlap of a small grain: centre inside the other's circumcircle
         assert_eq!(select_chain(&a, [0.001, 0.0], 0.001, r).chain, Chain::Full);
-    }
-
-    #[test]
-    fn margin_constants() {
-        assert!((COS_MARGIN - SELECT_MARGIN.cos()).abs() < 1e-16);
-        assert!((SIN_MARGIN - SELECT_MARGIN.sin()).abs() < 1e-16);
     }
 
     #[test]
