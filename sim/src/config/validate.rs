@@ -53,6 +53,15 @@ pub fn polygon_area(sides: u32, radius: f64) -> f64 {
     0.5 * n * radius * radius * (2.0 * std::f64::consts::PI / n).sin()
 }
 
+/// A number for a message: plain in [1e-3, 1e4), scientific otherwise (2e-6, 1e15).
+fn num(x: f64) -> String {
+    if x == 0.0 || (x.abs() >= 1e-3 && x.abs() < 1e4) || !x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 struct Checker {
     errors: Vec<FieldError>,
 }
@@ -65,14 +74,14 @@ impl Checker {
     /// lo < x ≤ hi (and finite).
     fn open_closed(&mut self, field: &'static str, x: f64, lo: f64, hi: f64, unit: &str) {
         if !(x > lo && x <= hi) {
-            self.fail(field, x, format!("({lo:e}, {hi:e}] {unit}"));
+            self.fail(field, num(x), format!("({}, {}] {unit}", num(lo), num(hi)));
         }
     }
 
     /// lo ≤ x ≤ hi (and finite).
     fn closed(&mut self, field: &'static str, x: f64, lo: f64, hi: f64, unit: &str) {
         if !(x >= lo && x <= hi) {
-            self.fail(field, x, format!("[{lo:e}, {hi:e}] {unit}"));
+            self.fail(field, num(x), format!("[{}, {}] {unit}", num(lo), num(hi)));
         }
     }
 
@@ -96,7 +105,7 @@ pub fn validate(cfg: &SimConfig) -> Result<(), InvalidConfig> {
     c.open_closed("grains.radius_small", g.radius_small, 0.0, 0.1, "m");
     let large_ok = g.radius_large >= g.radius_small && g.radius_large <= 0.1;
     if !large_ok {
-        c.fail("grains.radius_large", g.radius_large, format!("[radius_small = {:e}, 0.1] m", g.radius_small));
+        c.fail("grains.radius_large", g.radius_large, format!("[radius_small = {}, 0.1] m", num(g.radius_small)));
     }
     c.closed("grains.fraction_small", g.fraction_small, 0.0, 1.0, "(number fraction)");
 
@@ -131,7 +140,7 @@ pub fn validate(cfg: &SimConfig) -> Result<(), InvalidConfig> {
         if !(dt > 0.0 && dt <= bound) {
             c.fail(
                 "time.dt",
-                dt,
+                num(dt),
                 format!(
                     "(0, {bound:.4e}] s: the stability bound stable_dt_bound(m_min = {m_min:.4e} kg, Y = {:e} N/m) = {bound:.4e} s",
                     m.youngs_modulus
@@ -139,7 +148,7 @@ pub fn validate(cfg: &SimConfig) -> Result<(), InvalidConfig> {
             );
         }
     } else if !(dt > 0.0 && dt.is_finite()) {
-        c.fail("time.dt", dt, "(0, stability bound] s");
+        c.fail("time.dt", num(dt), "(0, stability bound] s");
     }
 
     let p = &cfg.deposit;
@@ -167,7 +176,7 @@ pub fn validate(cfg: &SimConfig) -> Result<(), InvalidConfig> {
     c.open_closed("servo.relaxation", v.relaxation, 0.0, 1.0, "(α)");
     c.open_closed("servo.compress_max_velocity", v.compress_max_velocity, 0.0, 100.0, "m/s");
     if !(v.shear_max_velocity >= s.top_velocity && v.shear_max_velocity <= 100.0) {
-        c.fail("servo.shear_max_velocity", v.shear_max_velocity, format!("[shear.top_velocity = {:e}, 100] m/s", s.top_velocity));
+        c.fail("servo.shear_max_velocity", v.shear_max_velocity, format!("[shear.top_velocity = {}, 100] m/s", num(s.top_velocity)));
     }
 
     let tau_lo = 10.0 * if dt > 0.0 && dt.is_finite() { dt } else { 0.0 };
@@ -260,6 +269,11 @@ mod tests {
         cfg.shear.top_velocity = -1.0;
         let err = validate(&cfg).unwrap_err();
         assert!(err.names("grains.sides") && err.names("shear.top_velocity"));
+    }
+
+    #[test]
+    fn numbers_read_well() {
+        assert_eq!((num(0.0), num(2e-6), num(0.5), num(100.0), num(1e15)), ("0".into(), "2e-6".into(), "0.5".into(), "100".into(), "1e15".into()));
     }
 
     #[test]
