@@ -76,17 +76,15 @@ impl Runs {
     }
 }
 
-/// Columns of `cells.parquet` the statistics use.
+/// Columns of `cells.parquet` the statistics use (only these are decoded).
 #[derive(Clone, Debug, Default)]
 pub struct CellTable {
     pub run: Vec<u32>,
-    pub frame: Vec<u64>,
     pub strain: Vec<f64>,
     pub k: Vec<u32>,
     pub h: Vec<f64>,
     pub ratio: Vec<f64>,
     pub s2: Vec<f64>,
-    pub p: Vec<f64>,
     pub alpha: Vec<f64>,
     pub theta_c: Vec<f64>,
     pub dtheta: Vec<f64>,
@@ -206,20 +204,18 @@ pub fn read_frames(path: &Path, runs: &mut Runs) -> Result<FrameTable, StatsErro
 /// Read `cells.parquet`.
 pub fn read_cells(path: &Path, runs: &mut Runs) -> Result<CellTable, StatsError> {
     use names::*;
-    let cols: Vec<String> = [RUN, SIDES, FRICTION, SEED, FRAME, STRAIN, K, H, RATIO, S2, P, ALPHA, THETA_C, DTHETA, TAU_OVER_P, FLAGS]
+    let cols: Vec<String> = [RUN, SIDES, FRICTION, SEED, STRAIN, K, H, RATIO, S2, ALPHA, THETA_C, DTHETA, TAU_OVER_P, FLAGS]
         .iter()
         .map(|s| s.to_string())
         .collect();
     let df = read(path, &cols)?;
     Ok(CellTable {
         run: run_index(&df, path, runs)?,
-        frame: u64s(&df, FRAME, path)?,
         strain: f64s(&df, STRAIN, path)?,
         k: u32s(&df, K, path)?,
         h: f64s(&df, H, path)?,
         ratio: f64s(&df, RATIO, path)?,
         s2: f64s(&df, S2, path)?,
-        p: f64s(&df, P, path)?,
         alpha: f64s(&df, ALPHA, path)?,
         theta_c: f64s(&df, THETA_C, path)?,
         dtheta: f64s(&df, DTHETA, path)?,

@@ -145,11 +145,10 @@ mod tests {
             let u = (i / 2) as f64 / 1000.0 + 0.0005;
             let h = (if k == 3 { 0.2 } else { 0.4 }) * (-(1.0 - u).ln()).sqrt();
             c.run.push(0);
-            c.frame.push(0);
             c.strain.push(0.1);
             c.k.push(k);
             c.h.push(h);
-            for v in [&mut c.ratio, &mut c.s2, &mut c.p, &mut c.alpha, &mut c.theta_c, &mut c.dtheta, &mut c.tau_over_p] {
+            for v in [&mut c.ratio, &mut c.s2, &mut c.alpha, &mut c.theta_c, &mut c.dtheta, &mut c.tau_over_p] {
                 v.push(1.0);
             }
             c.flags.push(0);

@@ -182,6 +182,15 @@ pub fn text(s: &Stats) -> String {
             let _ = writeln!(o, "  {} N={} μ={}: {e}", h.scaling.name(), h.sides, f(h.friction, 2));
         }
     }
+    let _ = writeln!(o, "\nWeibull of ĥ = h/h̄_k against the paper (m = 3.1 ± 0.1, λ = 0.949 ± 0.002, whose mean λΓ(1+1/m) = {:.3} ≠ 1):", super::weibull::Weibull { m: 3.1, lambda: 0.949 }.mean());
+    for h in s.h_hat.iter().filter(|h| h.scaling == super::scaled_h::Scaling::Pooled) {
+        let get = |m: super::fit::Method| h.fits.iter().find(|f| f.family == super::fit::Family::Weibull && f.method == m);
+        let show = |fit: Option<&super::fit::Fit>| match fit {
+            Some(x) => format!("m = {} ± {}, λ = {} ± {} (mean {})", f(x.dist.params()[0], 3), f(x.se[0], 3), f(x.dist.params()[1], 3), f(x.se[1], 4), f(x.mean, 3)),
+            None => "—".into(),
+        };
+        let _ = writeln!(o, "  N = {:<3} MLE: {}; binned LSQ: {}", h.sides, show(get(super::fit::Method::Mle)), show(get(super::fit::Method::BinnedLsq)));
+    }
     let _ = writeln!(o, "\nP(k | N) (average over μ; sd = RMS replicate spread)");
     for r in &s.pk_by_sides {
         let _ = writeln!(o, "N={:<3} k={:<6} P={} sd={} se={}", r.sides, r.k, f(r.p, 4), f(r.sd, 4), f(r.se, 4));
