@@ -201,16 +201,42 @@ pub fn read_frames(path: &Path, runs: &mut Runs) -> Result<FrameTable, StatsErro
     Ok(FrameTable { run, frame: u64s(&df, FRAME, path)?, strain: f64s(&df, STRAIN, path)?, counts })
 }
 
-/// Read `cells.parquet`.
+/// Run indices from the `run` column alone, when every id is already known (from
+/// frames.parquet); None otherwise.
+fn known_run_index(df: &DataFrame, path: &Path, runs: &Runs) -> Result<Option<Vec<u32>>, StatsError> {
+    let ids = cast(df, names::RUN, DataType::String, path)?;
+    let ids = ids.str().map_err(perr(path))?;
+    let mut out = Vec::with_capacity(df.height());
+    let mut last: Option<(&str, u32)> = None;
+    for id in ids.iter() {
+        let id = id.unwrap_or("");
+        let r = match last {
+            Some((l, r)) if l == id => r,
+            _ => match runs.index.get(id) {
+                Some(&r) => {
+                    last = Some((id, r));
+                    r
+                }
+                None => return Ok(None),
+            },
+        };
+        out.push(r);
+    }
+    Ok(Some(out))
+}
+
+/// Read `cells.parquet`. The run metadata (N, μ, seed) is taken from the runs already read
+/// from frames.parquet; only if a run is missing there are those columns decoded too.
 pub fn read_cells(path: &Path, runs: &mut Runs) -> Result<CellTable, StatsError> {
     use names::*;
-    let cols: Vec<String> = [RUN, SIDES, FRICTION, SEED, STRAIN, K, H, RATIO, S2, ALPHA, THETA_C, DTHETA, TAU_OVER_P, FLAGS]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let cols: Vec<String> = [RUN, STRAIN, K, H, RATIO, S2, ALPHA, THETA_C, DTHETA, TAU_OVER_P, FLAGS].iter().map(|s| s.to_string()).collect();
     let df = read(path, &cols)?;
+    let run = match known_run_index(&df, path, runs)? {
+        Some(r) => r,
+        None => run_index(&read(path, &[RUN, SIDES, FRICTION, SEED].map(String::from))?, path, runs)?,
+    };
     Ok(CellTable {
-        run: run_index(&df, path, runs)?,
+        run,
         strain: f64s(&df, STRAIN, path)?,
         k: u32s(&df, K, path)?,
         h: f64s(&df, H, path)?,
@@ -222,4 +248,30 @@ pub fn read_cells(path: &Path, runs: &mut Runs) -> Result<CellTable, StatsError>
         tau_over_p: f64s(&df, TAU_OVER_P, path)?,
         flags: u32s(&df, FLAGS, path)?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::statistics::synthetic::{write, SyntheticSpec};
+
+    #[test]
+    fn cells_of_a_run_missing_from_frames_get_their_metadata() {
+        let dir = tempfile::tempdir().unwrap();
+        let spec = SyntheticSpec { sides: vec![5], friction: vec![0.1, 1.0], replicates: 1, frames: 3, cells: 5, ..SyntheticSpec::small() };
+        write(&spec, dir.path()).unwrap();
+        let fp = dir.path().join("frames.parquet");
+        let df = ParquetReader::new(File::open(&fp).unwrap()).finish().unwrap();
+        let mask = df.column(names::FRICTION).unwrap().f64().unwrap().equal(0.1);
+        let mut kept = df.filter(&mask).unwrap();
+        ParquetWriter::new(File::create(&fp).unwrap()).finish(&mut kept).unwrap();
+        let mut runs = Runs::default();
+        let f = read_frames(&fp, &mut runs).unwrap();
+        assert_eq!((runs.len(), f.len()), (1, 3));
+        let c = read_cells(&dir.path().join("cells.parquet"), &mut runs).unwrap();
+        assert_eq!(runs.len(), 2);
+        assert_eq!(runs.friction, vec![0.1, 1.0]);
+        assert_eq!(c.len(), 2 * 3 * 5);
+        assert_eq!(c.run.iter().filter(|&&r| r == 1).count(), 15);
+    }
 }
