@@ -5,24 +5,28 @@
 //! the *centred* conic A x² + B xy + C y² = 1 by linear least squares,
 //! min Σ_i (A x_i² + B x_i y_i + C y_i² − 1)², written in the rotation-invariant basis
 //! u = (A + C)/2, v = (A − C)/2, w = B/2 with regressors (x² + y², x² − y², 2xy), and solved with
-//! the pseudo-inverse of the 3×3 normal matrix (eigenvalues below 1e-9 of the largest dropped):
-//! when the points leave the conic undetermined — a centred parallelogram, e.g. the k = 4 cells
-//! of a square lattice, where a one-parameter family of ellipses passes through all four points —
-//! this picks the minimum-norm member, the least anisotropic one (a circle for a square).
+//! Cramer's rule on the 3×3 normal matrix N — provided the fit is determined: λ_min(N) ≥
+//! [`COND_MIN`] λ_max(N). Points near a centred parallelogram (the k = 4 cells of a square lattice,
+//! and any k = 4 cell whose contacts sit near the midpoints of its grain quadrilateral, by
+//! Varignon's theorem) leave a one-parameter family of ellipses (almost) undetermined; the
+//! least-squares conic is then set by noise, and we use the fallback below instead.
 //! If the conic is an ellipse (both eigenvalues λ_min ≤ λ_max of [[A, B/2], [B/2, C]] positive),
 //! α = √(λ_max/λ_min) ≥ 1, semi-axes a = s/√λ_min, b = s/√λ_max, and θc is the direction of
 //! the eigenvector of λ_min (the major axis).
 //!
-//! **Fallback** (flag [`ELLIPSE_FALLBACK`]): if the fit is a hyperbola, parabola or empty, the
+//! **Fallback** (flag [`ELLIPSE_FALLBACK`]): for k = 4 always — three conic parameters from four
+//! points nearly interpolate them, and on a recorded 80-hexagon run that conic had median α 2.8
+//! but 10 % of cells above α = 22 and a maximum of 1800, while the moment ellipse of the same
+//! cells is bounded — and for k ≥ 5 if the fit is undetermined or a hyperbola, parabola or empty:
+//! the
 //! second-moment ellipse of the d_i: with S = ⟨d dᵀ⟩ and eigenvalues μ_1 ≥ μ_2,
 //! α = √(μ_1/μ_2), θc along μ_1, semi-axes √(2μ) s (exact for points spread evenly on an
 //! ellipse). If μ_2 ≈ 0 (collinear points) or k < 4 there is no ellipse ([`NO_ELLIPSE`], NaN).
 //!
 //! θc is an axial angle in (−90°, 90°] measured from +x.
 //!
-//! Known limitation: close to the parallelogram case the least-squares conic is ill-conditioned
-//! (four points nearly determine a family of ellipses), so α of k = 4 cells is noisier than for
-//! k ≥ 5.
+//! Both estimates recover an ellipse exactly from points spread evenly on it; the fallback share
+//! is highest for k = 4 (see the `flags` column).
 
 use crate::cells::{ELLIPSE_FALLBACK, NO_ELLIPSE};
 use crate::stress::wrap_deg;
@@ -77,12 +81,20 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
         sxy += x * y;
         syy += y * y;
     }
-    let q = solve_normal(nm, rhs);
+    // Conditioning of the fit: λ_min/λ_max of the normal matrix. Four points near a centred
+    // parallelogram (any k = 4 cell whose contacts sit near the midpoints of its grain
+    // quadrilateral, by Varignon's theorem) leave a one-parameter family of ellipses almost
+    // undetermined, and the least-squares conic is then set by noise (α of 10–100).
+    let ev = sym3_eigenvalues(nm);
+    // k = 4: three parameters from four points nearly interpolate, and the conic through them
+    // is as often a needle (α in the hundreds on recorded packings) as an ellipse → moments.
+    let well = k >= 5 && ev[2] > COND_MIN * ev[0];
+    let q = if well { solve_normal(nm, rhs) } else { [f64::NAN; 3] };
     let [u, v, w] = q;
     // conic matrix [[u+v, w], [w, u−v]]: eigenvalues u ± √(v² + w²)
     let rr = (v * v + w * w).sqrt();
     let (lmin, lmax) = (u - rr, u + rr);
-    if lmin > 0.0 && lmin.is_finite() {
+    if well && lmin > 0.0 && lmin.is_finite() {
         // eigenvector of λ_max at angle φ = ½ atan2(2w, 2v); the major axis is at φ + 90°
         let phi = if rr == 0.0 { -90.0 } else { 0.5 * w.atan2(v).to_degrees() };
         return Ellipse {
@@ -110,6 +122,29 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
         b: (2.0 * m2).sqrt() * s,
         flags: ELLIPSE_FALLBACK,
     }
+}
+
+/// Smallest accepted λ_min/λ_max of the 3×3 normal matrix of the conic fit (unit-RMS coordinates,
+/// basis (x² + y², x² − y², 2xy)); below it the fit falls back to the second-moment ellipse.
+pub const COND_MIN: f64 = 1e-3;
+
+/// Eigenvalues of a symmetric 3×3 matrix, descending (closed form, Smith 1961).
+pub fn sym3_eigenvalues(a: [[f64; 3]; 3]) -> [f64; 3] {
+    let p1 = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    let q = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
+    let p2 = (a[0][0] - q).powi(2) + (a[1][1] - q).powi(2) + (a[2][2] - q).powi(2) + 2.0 * p1;
+    if p2 <= 1e-300 {
+        return [q, q, q];
+    }
+    let p = (p2 / 6.0).sqrt();
+    let b = |i: usize, j: usize| (a[i][j] - if i == j { q } else { 0.0 }) / p;
+    let det = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(2, 1)) - b(0, 1) * (b(1, 0) * b(2, 2) - b(1, 2) * b(2, 0))
+        + b(0, 2) * (b(1, 0) * b(2, 1) - b(1, 1) * b(2, 0));
+    let r = (0.5 * det).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    let l1 = q + 2.0 * p * phi.cos();
+    let l3 = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+    [l1, 3.0 * q - l1 - l3, l3]
 }
 
 /// Least-squares solution of the normal equations N q = b: Cramer's rule when N is well
@@ -206,9 +241,17 @@ mod tests {
     #[test]
     fn square_cell_is_a_circle() {
         let (xs, ys) = (vec![1.0, 0.0, -1.0, 0.0], vec![0.0, 1.0, 0.0, -1.0]);
-        let e = fit(&xs, &ys, 0.0, 0.0);
+        // five points of a regular pentagon: the conic fit itself
+        let (px, py): (Vec<f64>, Vec<f64>) = (0..5).map(|i| { let t = 1.2566370614359172 * i as f64; (t.cos(), t.sin()) }).unzip();
+        let e = fit(&px, &py, 0.0, 0.0);
         assert_eq!(e.flags, 0);
         assert!((e.alpha - 1.0).abs() < 1e-12 && (e.a - 1.0).abs() < 1e-12, "{e:?}");
+        let e = fit(&xs, &ys, 0.0, 0.0);
+        assert_eq!(e.flags, ELLIPSE_FALLBACK, "k = 4 uses the moment ellipse");
+        assert!((e.alpha - 1.0).abs() < 1e-12 && (e.a - 1.0).abs() < 1e-12, "{e:?}");
+        // a near-parallelogram must not produce a needle
+        let e = fit(&[1.0, 0.001, -1.0, 0.0], &[0.0, 1.0, 0.002, -1.0], 0.0, 0.0);
+        assert!(e.alpha < 1.1, "{e:?}");
     }
 
     #[test]
@@ -216,6 +259,18 @@ mod tests {
         assert_eq!(fit(&[0.0, 1.0, 2.0], &[0.0; 3], 1.0, 0.0).flags, NO_ELLIPSE);
         let e = fit(&[0.0, 1.0, 2.0, 3.0], &[0.0; 4], 1.5, 0.0);
         assert_eq!(e.flags & NO_ELLIPSE, NO_ELLIPSE);
+    }
+
+    #[test]
+    fn closed_form_eigenvalues() {
+        let m = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 1.0]];
+        let (l, _) = sym3_eigen(m);
+        let mut l = l.to_vec();
+        l.sort_by(|a, b| b.total_cmp(a));
+        let c = sym3_eigenvalues(m);
+        for i in 0..3 {
+            assert!((l[i] - c[i]).abs() < 1e-12, "{l:?} {c:?}");
+        }
     }
 
     #[test]
@@ -235,7 +290,7 @@ mod tests {
         fn points_on_an_ellipse_are_recovered(a in 1.05f64..4.0, th in -89.0f64..90.0, k in 5usize..12, phase in 0.0f64..6.3) {
             let (xs, ys) = on_ellipse(a, 1.0, th, k, phase);
             let e = fit(&xs, &ys, 1.0, 2.0);
-            prop_assert_eq!(e.flags, 0);
+            prop_assert_eq!(e.flags & NO_ELLIPSE, 0);
             prop_assert!((e.alpha - a).abs() < 1e-8 * a, "{:?}", e);
             prop_assert!(wrap_deg(e.theta_deg - th).abs() < 1e-6, "{:?}", e);
             prop_assert!((e.a - a).abs() < 1e-8 && (e.b - 1.0).abs() < 1e-8);

@@ -95,7 +95,9 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
             let sp = crate::scene::scene_path(base, &meta.run, *n_runs);
             let mut w = RecordWriter::create(&sp, WriteOptions { overwrite: true, ..Default::default() })
                 .with_context(|| format!("cannot create the scene file {}", sp.display()))?;
-            w.write_run(run)?;
+            let mut r = run.clone();
+            r.writer = format!("cells analyze --scene (run written by {})", run.writer);
+            w.write_run(&r)?;
             Some(w)
         }
         None => None,
