@@ -4,8 +4,8 @@
 //! The campaign is the paper's grid (N ∈ {5, 6, 13, 64} × μ ∈ {0.01, 0.1, 0.5, 1, 10} × 5
 //! replicates) at the `quick` preset's size: 161 frames to ε = 0.16 and 450 interior cells per
 //! frame (≈ 7.2 M cell rows), written by `statistics::synthetic`. Generation is not timed; the
-//! two commands are run through the same entry points as the CLI (stdout of `stats` is
-//! discarded by printing to a buffer-less sink is not possible, so the text goes to stdout).
+//! two commands are run through the same entry points as the CLI (the text of `stats`
+//! goes to the bench's stdout). A stage split (load, compute, write, render) is printed first.
 //!
 //! `cargo bench -p quadron-analysis --bench stats_plot [-- --cells C --frames F --keep DIR]`
 
@@ -42,6 +42,30 @@ fn main() -> anyhow::Result<()> {
         size as f64 / 1e6,
         t.elapsed().as_secs_f64()
     );
+    // Stage split (library calls), then the two commands end to end (the headline figure).
+    {
+        use quadron_analysis::figures::{render_all, Inputs};
+        use quadron_analysis::statistics::{tables, Campaign, Stats, StatsConfig};
+        let t = Instant::now();
+        let c = Campaign::load(&dir)?;
+        let t_load = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let s = Stats::compute(&c, &StatsConfig::default());
+        let t_compute = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        tables::write_parquet(&s, &dir.join("stats_split"))?;
+        let text = tables::text(&s);
+        let t_write = t.elapsed().as_secs_f64();
+        let figs = dir.join("figs_split");
+        std::fs::create_dir_all(&figs)?;
+        let t = Instant::now();
+        let n = render_all(&Inputs { dir: &dir, campaign: Some(&c), stats: Some(&s) }, &figs).len();
+        let t_render = t.elapsed().as_secs_f64();
+        eprintln!(
+            "stages: load {t_load:.2} s, compute {t_compute:.2} s, write tables + text ({} B) {t_write:.2} s, render {n} figures {t_render:.2} s",
+            text.len()
+        );
+    }
     let d = dir.to_string_lossy().to_string();
     let figs = dir.join("figs").to_string_lossy().to_string();
     let stats = Cli::try_parse_from(["cells", "stats", d.as_str()])?;

@@ -196,6 +196,11 @@ pub fn fit_mle_sorted(family: Family, x: &[f64], sorted: &[f64]) -> Result<Fit, 
 /// the maximum-likelihood estimate.
 pub fn fit_binned(family: Family, x: &[f64], sorted: &[f64], hist: &Histogram) -> Result<Fit, StatsError> {
     let start = fit_mle_sorted(family, x, sorted)?.dist.params();
+    fit_binned_from(family, x, sorted, hist, start)
+}
+
+/// As [`fit_binned`], started from `start` (e.g. the maximum-likelihood parameters).
+pub fn fit_binned_from(family: Family, x: &[f64], sorted: &[f64], hist: &Histogram, start: [f64; 2]) -> Result<Fit, StatsError> {
     let (p, cov) = binned::least_squares(hist, start, |a, b, v| Dist::new(family, a, b).pdf(v))?;
     Ok(finish(family, Method::BinnedLsq, Dist::new(family, p[0], p[1]), cov, x, sorted))
 }

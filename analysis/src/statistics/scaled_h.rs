@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use super::binned::Histogram;
 use super::columns::{CellTable, Runs};
-use super::fit::{fit_binned, fit_mle_sorted, Family, Fit};
+use super::fit::{fit_binned_from, fit_mle_sorted, Family, Fit};
 use super::groups::Groups;
 use super::means::usable;
 
@@ -111,12 +111,18 @@ pub fn fit_all(samples: &mut [HatSample], binned: bool) {
         let mut sorted = s.values.clone();
         sorted.par_sort_unstable_by(f64::total_cmp);
         for fam in Family::ALL {
-            match fit_mle_sorted(fam, &s.values, &sorted) {
-                Ok(f) => s.fits.push(f),
-                Err(e) => s.errors.push(format!("{} mle: {e}", fam.name())),
-            }
+            let start = match fit_mle_sorted(fam, &s.values, &sorted) {
+                Ok(f) => {
+                    s.fits.push(f);
+                    f.dist.params()
+                }
+                Err(e) => {
+                    s.errors.push(format!("{} mle: {e}", fam.name()));
+                    continue;
+                }
+            };
             if binned {
-                match fit_binned(fam, &s.values, &sorted, &s.hist) {
+                match fit_binned_from(fam, &s.values, &sorted, &s.hist, start) {
                     Ok(f) => s.fits.push(f),
                     Err(e) => s.errors.push(format!("{} binned_lsq: {e}", fam.name())),
                 }

@@ -193,7 +193,8 @@ pub fn write(spec: &SyntheticSpec, dir: &Path) -> PolarsResult<usize> {
                 for (w, df, name) in [(&mut cw, &cdf, "cells"), (&mut fw, &fdf, "frames")] {
                     if w.is_none() {
                         let f = File::create(dir.join(format!("{name}.parquet")))?;
-                        *w = Some(ParquetWriter::new(f).batched(df.schema())?);
+                        // The compression `cells analyze` writes (crate::tables::ParquetSink).
+                        *w = Some(ParquetWriter::new(f).with_compression(ParquetCompression::Lz4Raw).batched(df.schema())?);
                     }
                     w.as_mut().unwrap().write_batch(df)?;
                 }
