@@ -16,7 +16,7 @@
 //!    the boundary (wall) stress identity.
 //! 7. [`ellipse`] — the ellipse closest to a cell's contacts: aspect ratio α, angle θc.
 //! 8. [`orientation`] — Δθ = θc − θs and the stability measure τ.
-//! 9. [`frame_analysis`] — one frame → column outputs.
+//! 9. [`frame_analysis`] — one frame → column outputs ([`frame_columns`]).
 //! 10. [`tables`] — columns → Polars DataFrames → Parquet; [`summary`] — `summary.json`.
 //! 11. [`scene`] — Foxglove `SceneUpdate` of the cells and their ellipses.
 //! 12. [`bench`] — synthetic disordered packings and the stage-split throughput benchmark.
@@ -32,6 +32,7 @@ pub mod quadrons;
 pub mod stress;
 pub mod ellipse;
 pub mod orientation;
+pub mod frame_columns;
 pub mod frame_analysis;
 pub mod tables;
 pub mod summary;

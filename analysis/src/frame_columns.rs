@@ -1,0 +1,174 @@
+//! The column outputs of one analysed frame ([`FrameResult`]: a [`FrameRow`], [`CellColumns`],
+//! [`GrainColumns`]), the analysis [`Options`] and the per-stage timer [`StageTimes`]. Filled by
+//! [`crate::frame_analysis::analyze_frame`], turned into tables by [`crate::tables`]; units and
+//! meanings of the columns are documented there.
+
+use crate::cells::{EulerCounts, KRelation};
+use crate::quadrons::{CellCentroid, GrainPoint};
+use crate::rattlers::RattlerOptions;
+use crate::stress::CellWeight;
+
+/// Largest separately counted cell order; orders ≥ this go to the "12+" bin.
+pub const K_MAX: usize = 12;
+/// Number of P(k) bins: k = 3, …, 11, and 12+.
+pub const K_BINS: usize = K_MAX - 2;
+
+/// Analysis options (all documented defaults follow the paper).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Options {
+    /// Rattler threshold (min contacts, default 2).
+    pub rattlers: RattlerOptions,
+    pub grain_point: GrainPoint,
+    pub centroid: CellCentroid,
+    pub weight: CellWeight,
+}
+
+/// Wall-clock time per stage [ns], accumulated over frames.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageTimes {
+    pub decode: u64,
+    pub rattlers: u64,
+    pub network: u64,
+    pub cells: u64,
+    pub quadrons: u64,
+    pub stress: u64,
+    pub ellipse: u64,
+    pub tables: u64,
+}
+
+impl StageTimes {
+    /// Add another accumulator.
+    pub fn add(&mut self, o: &StageTimes) {
+        self.decode += o.decode;
+        self.rattlers += o.rattlers;
+        self.network += o.network;
+        self.cells += o.cells;
+        self.quadrons += o.quadrons;
+        self.stress += o.stress;
+        self.ellipse += o.ellipse;
+        self.tables += o.tables;
+    }
+    /// (name, ns) pairs in pipeline order.
+    pub fn stages(&self) -> [(&'static str, u64); 8] {
+        [
+            ("decode", self.decode),
+            ("rattlers", self.rattlers),
+            ("network", self.network),
+            ("cells", self.cells),
+            ("quadrons", self.quadrons),
+            ("stress", self.stress),
+            ("ellipse", self.ellipse),
+            ("tables", self.tables),
+        ]
+    }
+}
+
+/// One row of `frames.parquet` (see [`crate::tables`] for the column docs).
+#[derive(Clone, Debug, Default)]
+pub struct FrameRow {
+    pub frame: u64,
+    pub time: f64,
+    pub phase: i32,
+    pub strain: f64,
+    pub walls: [f64; 4],
+    pub pressures: [f64; 4],
+    pub grains: u32,
+    pub rattlers: u32,
+    pub rattler_fraction: f64,
+    pub contacts_gg: u32,
+    pub contacts_wall: u32,
+    pub z: f64,
+    pub z_gg: f64,
+    pub cells: u32,
+    pub wall_cells: u32,
+    pub outer_faces: u32,
+    pub non_simple: u32,
+    pub k_counts: [u32; K_BINS],
+    pub mean_k: f64,
+    pub k_bulk: f64,
+    pub k_predicted: f64,
+    pub euler: EulerCounts,
+    pub euler_ok: bool,
+    pub k_relation: KRelation,
+    pub identity_residual: f64,
+    pub mean_stress: [f64; 3],
+    pub boundary_stress: [f64; 3],
+    pub area_total: f64,
+    pub box_area: f64,
+}
+
+/// Per-cell columns (interior cells).
+#[derive(Clone, Debug, Default)]
+pub struct CellColumns {
+    pub k: Vec<u32>,
+    pub area: Vec<f64>,
+    pub polygon_area: Vec<f64>,
+    pub cx: Vec<f64>,
+    pub cy: Vec<f64>,
+    pub sxx: Vec<f64>,
+    pub sxy: Vec<f64>,
+    pub syy: Vec<f64>,
+    pub s1: Vec<f64>,
+    pub s2: Vec<f64>,
+    pub p: Vec<f64>,
+    pub h: Vec<f64>,
+    pub ratio: Vec<f64>,
+    pub theta_s: Vec<f64>,
+    pub alpha: Vec<f64>,
+    pub theta_c: Vec<f64>,
+    pub ell_a: Vec<f64>,
+    pub ell_b: Vec<f64>,
+    pub dtheta: Vec<f64>,
+    pub tau: Vec<f64>,
+    pub tau_over_p: Vec<f64>,
+    pub flags: Vec<u16>,
+    /// Polygon vertices of each cell (for the scene): `vx[voff[c]..voff[c+1]]`.
+    pub voff: Vec<u32>,
+    pub vx: Vec<f32>,
+    pub vy: Vec<f32>,
+}
+
+impl CellColumns {
+    /// Empty columns with room for `n` cells.
+    pub fn with_capacity(n: usize) -> Self {
+        fn c<T>(n: usize) -> Vec<T> {
+            Vec::with_capacity(n)
+        }
+        CellColumns {
+            k: c(n), area: c(n), polygon_area: c(n), cx: c(n), cy: c(n), sxx: c(n), sxy: c(n), syy: c(n), s1: c(n), s2: c(n),
+            p: c(n), h: c(n), ratio: c(n), theta_s: c(n), alpha: c(n), theta_c: c(n), ell_a: c(n), ell_b: c(n), dtheta: c(n),
+            tau: c(n), tau_over_p: c(n), flags: c(n), voff: c(n + 1), vx: c(5 * n), vy: c(5 * n),
+        }
+    }
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.k.len()
+    }
+    /// True if there is no cell.
+    pub fn is_empty(&self) -> bool {
+        self.k.is_empty()
+    }
+}
+
+/// Per-grain columns.
+#[derive(Clone, Debug, Default)]
+pub struct GrainColumns {
+    pub id: Vec<u32>,
+    pub rattler: Vec<bool>,
+    pub contacts: Vec<u32>,
+    pub touches_outer: Vec<bool>,
+    pub a_p: Vec<f64>,
+    pub sxx: Vec<f64>,
+    pub sxy: Vec<f64>,
+    pub syy: Vec<f64>,
+}
+
+/// Everything one frame yields.
+#[derive(Clone, Debug, Default)]
+pub struct FrameResult {
+    pub row: FrameRow,
+    pub cells: CellColumns,
+    pub grains: GrainColumns,
+    /// Human-readable problems of this frame (e.g. no cells).
+    pub warnings: Vec<String>,
+}
