@@ -142,6 +142,7 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) 
         }
         let legend_style = st;
         let dashed = s.dashed;
+        let marker_only = !s.line;
         let anno = if s.dashed {
             chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, st)).map_err(FigError::plot)?
         } else if s.line {
@@ -150,11 +151,13 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) 
             chart.draw_series(pts.iter().map(|&q| Circle::new(q, 3, c.filled()))).map_err(FigError::plot)?
         };
         if !s.label.is_empty() {
-            anno.label(s.label.as_str()).legend(move |(x, y)| {
-                if dashed {
-                    PathElement::new(vec![(x, y), (x + 8, y)], legend_style)
+            anno.label(s.label.as_str()).legend(move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
+                if marker_only {
+                    Circle::new((x + 10, y), 4, c.filled()).into_dyn()
+                } else if dashed {
+                    PathElement::new(vec![(x, y), (x + 8, y)], legend_style).into_dyn()
                 } else {
-                    PathElement::new(vec![(x, y), (x + 20, y)], legend_style)
+                    PathElement::new(vec![(x, y), (x + 20, y)], legend_style).into_dyn()
                 }
             });
         }
