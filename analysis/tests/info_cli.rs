@@ -63,10 +63,11 @@ fn info_prints_channels_counts_and_config_as_text_and_json() {
 fn info_on_a_truncated_file_reports_the_damage_and_exits_zero() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
-    write(&path, 4);
+    write(&path, 8);
     let bytes = std::fs::read(&path).unwrap();
     let cut = dir.path().join("cut.mcap");
-    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    // Half way is inside the data section (the summary at the end is a small part of 8 frames).
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_cells")).args(["info", "--json"]).arg(&cut).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
