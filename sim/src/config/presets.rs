@@ -140,7 +140,9 @@ fn paper() -> SimConfig {
         recording: RecordingConfig {
             frame_strain_step: 1e-3,
             stats_interval: 1e-3,
-            scene_interval: 2e-2,
+            // ~3 s of shear → 60 scenes (≈170 kB each at 2500 grains): the scene stays
+            // below a third of the file (see BENCHMARKS.md).
+            scene_interval: 5e-2,
         },
     }
 }
@@ -171,7 +173,7 @@ fn quick() -> SimConfig {
         recording: RecordingConfig {
             frame_strain_step: 1e-3,
             stats_interval: 1e-3,
-            scene_interval: 1e-2,
+            scene_interval: 2.5e-2,
         },
     }
 }
@@ -202,7 +204,7 @@ fn tiny() -> SimConfig {
         recording: RecordingConfig {
             frame_strain_step: 1e-3,
             stats_interval: 1e-3,
-            scene_interval: 1e-2,
+            scene_interval: 2e-2,
         },
     }
 }
