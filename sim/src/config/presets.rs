@@ -32,6 +32,13 @@
 //!
 //! # Protocol choices common to all presets (not given by the paper)
 //! * γ = 0.3 and k_T = Y/6: the engine's defaults (`crate::contact::params`).
+//! * Tangential contact dashpot β_T = 1 (`crate::contact::params::DEFAULT_TANGENTIAL_DAMPING_RATIO`;
+//!   not in the paper, not configurable yet): −β_T·γ√(mY)(w/l)·v_T between grains and a pure
+//!   rolling torque −β_T·γ√(mY)(w/l)|r|²ω at the walls, outside the Coulomb cap and so active
+//!   at μ = 0. It vanishes at rest (static forces unchanged) and scales with γ (stronger in
+//!   deposition). It removes the spin that the area law's non-conservative torque pumps into
+//!   near-round grains at μ = 0: without it, 64-gons never finished deposition and triangles
+//!   never finished relaxation in `tiny`.
 //! * Deposition runs at γ = 1.0 (`deposit.damping`) and ends at a mean kinetic energy of
 //!   1e-6 J per grain (a r.m.s. speed of ≈ 5 mm/s for the mean grain mass), not before the
 //!   free-fall time of the domain. Frictionless grains keep creeping at that level for long;

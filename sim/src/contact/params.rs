@@ -23,6 +23,32 @@ pub const DEFAULT_DAMPING: f64 = 0.3;
 /// (Cundall & Strack 1979 use k_T ≈ k_N). Not given in the paper; configurable.
 pub const DEFAULT_TANGENTIAL_STIFFNESS_RATIO: f64 = 1.0 / 6.0;
 
+/// Ratio β_T = c_T/c_N of the tangential contact dashpot to the normal one [-].
+///
+/// The tangential dashpot is F_T,visc = −β_T·γ·√(m Y)·(w/l)·v_T, with the contact width w, the
+/// characteristic length l, the reduced mass m and the relative tangential velocity v_T of the
+/// force point; for A ≈ w·δ the normal damping γ√(mY)·Ȧ/l is the dashpot c_N = γ√(mY)·w/l on
+/// the normal velocity, so β_T = 1 makes the contact dashpot isotropic (the same damping ratio
+/// for normal and tangential relative motion, as in the dashpot pair of Cundall & Strack 1979).
+/// It acts *outside* the Coulomb cap (it is viscous, not frictional) and therefore also at
+/// μ = 0; it vanishes at rest, so static forces and packings are unchanged, and it scales with
+/// γ, so the protocol's `deposit.damping` strengthens it during deposition.
+///
+/// Why it is needed: the torque of the area law (F_N = Y·A/l along the chord normal n, applied at
+/// the overlap centroid) is not −∂U/∂θ of any potential. With both centres and one grain fixed,
+/// turning the other grain through one pitch 2π/N does net work ≈ 1e-3·F_N·r·(2π/N) for
+/// 64-gons (≈ 3e-2 for hexagons), of a sign set by the grains' relative orientation (test
+/// `area_law_torque_is_not_conservative` in `sim/tests/regression_n64_rotation.rs`): the contact
+/// is a weak motor. Near-circular grains (N = 64) have almost no rotational barrier and, at
+/// μ = 0 (deposition, isotropic compression), nothing else opposes spin, so the pile's
+/// rotational energy grew without bound (≈ 1e-5 → 5e-5 J per grain from 0.6 s to 1.8 s in the
+/// `tiny` deposition, the same for Δt/2 and for γ = 0.3, 1, 2). Damping the relative tangential
+/// motion of the contact point removes that energy as fast as the motor supplies it. Walls get
+/// only the rotational part (a rolling torque, see `crate::world::walls`), so they stay
+/// frictionless. Not in the paper; grains rolling on each other without slip (v_T = 0) are not
+/// damped.
+pub const DEFAULT_TANGENTIAL_DAMPING_RATIO: f64 = 1.0;
+
 /// Material parameters of the grains and of the contact law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MaterialParams {

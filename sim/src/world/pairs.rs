@@ -4,12 +4,19 @@
 //! A, P and t; n = (t_y, −t_x) from i into j (if ∂A and ∂B do not cross, n falls back to the
 //! direction of the centres); then F_N from [`normal_force`] with Ȧ = (A − A_prev)/Δt, F_T from
 //! [`cundall_strack`] with v_T = (v_j + ω_j × r_j − v_i − ω_i × r_i)·t, the force by i on j
-//! F = F_N n + F_T t, and the torques τ_i = r_i × (−F), τ_j = r_j × F. The history (F_T, A) is
+//! F = F_N n + (F_T + F_T,visc) t with the tangential dashpot F_T,visc = −β_T·γ√(m Y)·(w/l)·v_T
+//! ([`TANGENTIAL_DAMPING_RATIO`]; outside the Coulomb cap, so also active at μ = 0), and the torques τ_i = r_i × (−F), τ_j = r_j × F. The history (F_T, A) is
 //! stored in the pair's own slot, so pairs can be evaluated in any order or in parallel.
 
 use super::grains::Grains;
 use super::neighbors::PairSlot;
+use crate::contact::params::DEFAULT_TANGENTIAL_DAMPING_RATIO;
 use crate::contact::{characteristic_length, cundall_strack, normal_force, MaterialParams};
+
+/// β_T of the tangential contact dashpot (see
+/// [`crate::contact::params::DEFAULT_TANGENTIAL_DAMPING_RATIO`] for the physics and why the
+/// area law needs it).
+pub const TANGENTIAL_DAMPING_RATIO: f64 = DEFAULT_TANGENTIAL_DAMPING_RATIO;
 use crate::geometry::{polygon_overlap, PolygonRef, Scratch};
 
 /// Mark a pair as not in contact and drop its history.
@@ -88,6 +95,12 @@ pub fn compute_pair(
         (o.area - slot.a_prev) / dt
     };
     let m_eff = 1.0 / (g.inv_mass[i] + g.inv_mass[j]);
+    // √(m Y)/l, shared by the normal and the tangential dashpot
+    let visc = if l > 0.0 {
+        params.damping * (m_eff * params.youngs_modulus).sqrt() / l
+    } else {
+        0.0
+    };
     let fn_ = normal_force(
         params.youngs_modulus,
         params.damping,
@@ -111,7 +124,8 @@ pub fn compute_pair(
         params.friction,
         fn_,
     );
-    let f = [fn_ * n[0] + tan.force * t[0], fn_ * n[1] + tan.force * t[1]];
+    let ft_total = tan.force - TANGENTIAL_DAMPING_RATIO * visc * o.width * vt;
+    let f = [fn_ * n[0] + ft_total * t[0], fn_ * n[1] + ft_total * t[1]];
     slot.ft = tan.force;
     slot.a_prev = o.area;
     *out = [

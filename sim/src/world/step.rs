@@ -236,6 +236,7 @@ impl World {
                         offsets[w],
                         unit,
                         pos,
+                        vel[k],
                         theta_c[gi],
                         r,
                         m,

@@ -3,8 +3,15 @@
 //!
 //! A wall is the half-plane beyond its line; its unit normal n points from the grains into the
 //! wall and it is always the `j` side of a contact. The grain–wall force is the grain–grain law
-//! with |r_B| → ∞ (l = 4|r_A|), m_eff = m_grain, and no tangential force. The force the grain
-//! exerts on the wall is F_N n; the wall pushes the grain with −F_N n.
+//! with |r_B| → ∞ (l = 4|r_A|), m_eff = m_grain, and no friction. The force the grain exerts on
+//! the wall is F_N n; the wall pushes the grain with −F_N n and, since walls do not rotate, damps
+//! the grain's spin with the rolling dashpot τ_visc = −β_T·γ√(m Y)·(w/l)·|r_A|²·ω (the rotational
+//! part of the grain–grain tangential dashpot, r_A from the centre to the force point; see
+//! [`crate::contact::params::DEFAULT_TANGENTIAL_DAMPING_RATIO`]). It is a pure torque: the walls
+//! stay frictionless (no tangential force, so a grain spun by the area law's non-conservative
+//! torque does not push the pile along the wall, and the wall pressures are unchanged); it
+//! vanishes at rest and removes the rotational energy that the area law pumps into grains
+//! resting on a wall.
 
 use super::config::{BoxWalls, MaterialParams, ServoParams, WallControl};
 use crate::contact::{normal_force, wall_characteristic_length};
@@ -141,7 +148,8 @@ pub struct WallSlot {
     pub stiffness: f64,
 }
 
-/// Force [N] and torque [N m] on a grain from wall k, updating its slot.
+/// Force [N] and torque [N m] on a grain (frame `pos`, half-step velocity `vel` = (v_x, v_y, ω))
+/// from wall k, updating its slot.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn wall_contact(
@@ -150,6 +158,7 @@ pub fn wall_contact(
     s_w: f64,
     unit: &UnitPolygon,
     pos: [f64; 4],
+    vel: [f64; 3],
     theta: f64,
     r: f64,
     mass: f64,
@@ -172,6 +181,19 @@ pub fn wall_contact(
         (o.area - slot.a_prev) / dt
     };
     let fn_ = normal_force(params.youngs_modulus, params.damping, mass, o.area, rate, l).total;
+    // rolling dashpot: τ_visc = −β_T·γ√(m Y)·(w/l)·|r_A|²·ω (no force, module docs)
+    let la2 = ra[0] * ra[0] + ra[1] * ra[1];
+    let tau_visc = if l > 0.0 {
+        -super::pairs::TANGENTIAL_DAMPING_RATIO
+            * params.damping
+            * (mass * params.youngs_modulus).sqrt()
+            * o.width
+            / l
+            * la2
+            * vel[2]
+    } else {
+        0.0
+    };
     let f = [-fn_ * n[0], -fn_ * n[1]];
     *slot = WallSlot {
         a_prev: o.area,
@@ -184,7 +206,7 @@ pub fn wall_contact(
             0.0
         },
     };
-    (f, ra[0] * f[1] - ra[1] * f[0])
+    (f, ra[0] * f[1] - ra[1] * f[0] + tau_visc)
 }
 
 #[cfg(test)]
