@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The main job on a small built-in default: a 2 x 2 campaign (N = 5, 64; mu = 0.1, 1; one
-# replicate each, `quick` preset unless QUADRON_DEMO_PRESET says otherwise) from nothing to
-# every figure of the paper.
+# The main job on a small built-in default: a 2 x 3 campaign (N = 5, 64; mu = 0.01, 0.5, 10;
+# one replicate each: the (N, mu) pairs of the paper's Fig. 3), `quick` preset unless
+# QUADRON_DEMO_PRESET says otherwise, from nothing to every figure of the paper.
 # Usage: bash scripts/demo.sh [OUT_DIR]   (default: out/demo)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,7 +13,7 @@ mkdir -p "$out"
 cargo build --release --workspace --bins --tests
 bin="${CARGO_TARGET_DIR:-target}/release"
 start=$(date +%s)
-"$bin/sim" campaign --preset "$preset" --sides 5,64 --mu 0.1,1 --replicates 1 --jobs 2 --out "$out/runs"
+"$bin/sim" campaign --preset "$preset" --sides 5,64 --mu 0.01,0.5,10 --replicates 1 --jobs 2 --out "$out/runs"
 "$bin/cells" analyze "$out"/runs/*.mcap --out "$out/analysis"
 "$bin/cells" stats "$out/analysis"
 "$bin/cells" plot --all --input "$out/analysis" --out "$out/figs"

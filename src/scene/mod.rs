@@ -32,7 +32,7 @@ pub struct SceneStyle {
 impl Default for SceneStyle {
     fn default() -> Self {
         SceneStyle {
-            max_outline_vertices: 24,
+            max_outline_vertices: 16,
             force_bins: vec![0.5, 1.0, 2.0],
             force_thickness: 0.4e-3,
         }

@@ -180,7 +180,7 @@ fn quick() -> SimConfig {
         recording: RecordingConfig {
             frame_strain_step: 1e-3,
             stats_interval: 1e-3,
-            scene_interval: 2.5e-2,
+            scene_interval: 4e-2,
         },
     }
 }
