@@ -51,19 +51,16 @@ impl SyntheticSpec {
     }
 }
 
-/// SplitMix64.
-pub struct Rng(u64);
+/// SplitMix64 (the generator of [`crate::bench::SplitMix`]) with the samplers the synthetic
+/// campaign needs.
+pub struct Rng(crate::bench::SplitMix);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        Rng(seed)
+        Rng(crate::bench::SplitMix(seed))
     }
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in (0, 1).
     pub fn uniform(&mut self) -> f64 {
