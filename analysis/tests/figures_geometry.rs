@@ -68,6 +68,11 @@ fn geometry_figures_render_over_recorded_frames() {
         let np = svg_check::count(&els, "polygon");
         assert!(np >= polygons, "figure {n}: {np} polygons, expected ≥ {polygons}");
         assert!(all.iter().any(|x| x == "x [mm]") && all.iter().any(|x| x == "y [mm]"), "figure {n}: axis labels");
+        // Printed as the paper prints it (figure 3 across the page, the others at one column),
+        // no text is smaller than 6 pt.
+        let print_mm = if n == 3 { 178.0 } else { 85.0 };
+        let pt = svg_check::smallest_pt(&els, print_mm);
+        assert!(pt >= 6.0, "figure {n}: smallest text {pt:.2} pt at {print_mm} mm");
     }
     // Without the recordings the geometry figures say which files they need.
     for f in &files_of(&out) {

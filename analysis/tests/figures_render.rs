@@ -61,6 +61,34 @@ fn data_figures_render_with_expected_series() {
     assert!(svg_check::count(&els, "rect") >= 100);
 }
 
+/// Every data figure, including the 4 × 5 panel grids of figures 7, 8 and 11 over the paper's
+/// N × μ campaign, keeps its smallest text at ≥ 6 pt when printed at one column width.
+#[test]
+fn data_figures_read_at_one_column_width() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec = SyntheticSpec::paper_grid();
+    (spec.replicates, spec.frames, spec.cells) = (1, 17, 60);
+    write(&spec, dir.path()).unwrap();
+    let c = Campaign::load(dir.path()).unwrap();
+    let s = Stats::compute(&c, &StatsConfig::default());
+    let inp = Inputs { dir: dir.path(), campaign: Some(&c), stats: Some(&s) };
+    for n in [4, 5, 6, 7, 8, 9, 11, 12, 13, 14, 15] {
+        let out = dir.path().join(format!("fig{n}.svg"));
+        let o = figures::render(n, &inp, &out).unwrap();
+        assert!(matches!(o, Outcome::Drawn { .. }), "figure {n}: {o:?}");
+        let els = check(&out);
+        let pt = svg_check::smallest_pt(&els, 85.0);
+        assert!(pt >= 6.0, "figure {n}: smallest text {pt:.2} pt at 8.5 cm");
+        if [7, 8, 11].contains(&n) {
+            // One panel per (N, μ): 20 frames, each headed once by its μ column / N row.
+            let texts = svg_check::texts(&els);
+            for h in ["μ = 0.01", "μ = 10", "N = 5", "N = 64"] {
+                assert_eq!(texts.iter().filter(|t| *t == h).count(), 1, "figure {n}: header {h:?}");
+            }
+        }
+    }
+}
+
 #[test]
 fn all_figures_render_and_missing_ones_say_what_they_need() {
     let dir = tempfile::tempdir().unwrap();

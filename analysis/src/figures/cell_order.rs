@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use super::facets::{draw_facets, Facets, Layout, ShareY};
 use super::panel::{draw_grid, Panel, Series};
 use super::style::SINGLE;
 use super::{mu_label, DrawErr, Drawn};
@@ -31,8 +32,8 @@ pub fn fig4(s: &Stats, out: &Path) -> Drawn {
     Ok(draw_grid(out, (1, 1), SINGLE, "", &[p])?)
 }
 
-/// Figure 7: dP(k | N, μ)/dε against ε, a panel per (N, μ) (rows N, columns μ), a curve per
-/// k = 3 … k_max.
+/// Figure 7: dP(k | N, μ)/dε against ε (strain bins, central differences), a panel per (N, μ)
+/// (rows N, columns μ; y shared along a row), a curve per k = 3 … k_max.
 pub fn fig7(s: &Stats, out: &Path) -> Drawn {
     if s.dp_de.is_empty() {
         return Err(DrawErr::Missing("It needs frames.parquet with at least two strain bins per (N, μ) (frames spread over the loading, not only the steady state).".into()));
@@ -46,24 +47,20 @@ pub fn fig7(s: &Stats, out: &Path) -> Drawn {
     let mut panels = Vec::new();
     for &n in &sides {
         for &mu in &mus {
-            let series = (3..=s.config.k_max)
-                .map(|k| {
-                    let label = k.to_string();
-                    let pts = s.dp_de.iter().filter(|r| r.sides == n && r.friction == mu && r.k == label).map(|r| (r.strain, r.dp_de)).collect();
-                    let mut se = Series::new(format!("k = {k}"), (k - 3) as usize, pts);
-                    se.markers = false;
-                    se
-                })
-                .collect();
-            panels.push(Panel {
-                title: format!("N = {n}, {}", mu_label(mu)),
-                x_label: "strain ε".into(),
-                y_label: "dP(k | N)/dε".into(),
-                series,
-                legend: panels.is_empty(),
-                ..Default::default()
-            });
+            panels.push(
+                (3..=s.config.k_max)
+                    .map(|k| {
+                        let label = k.to_string();
+                        let pts = s.dp_de.iter().filter(|r| r.sides == n && r.friction == mu && r.k == label).map(|r| (r.strain, r.dp_de)).collect();
+                        let mut se = Series::new(format!("k = {k}"), (k - 3) as usize, pts);
+                        se.markers = false;
+                        se
+                    })
+                    .collect(),
+            );
         }
     }
-    Ok(draw_grid(out, (sides.len(), mus.len()), (520, 400), "dP(k | N)/dε (strain bins of Δε, central differences)", &panels)?)
+    let layout = Layout::Grid { rows: sides.iter().map(|n| format!("N = {n}")).collect(), cols: mus.iter().map(|&m| mu_label(m)).collect() };
+    let f = Facets { layout, panels, x_label: "shear strain ε".into(), y_label: "dP(k | N)/dε".into(), x_log: false, x_range: None, y_share: ShareY::Row, zero_line: true, y_clip: None };
+    Ok(draw_facets(out, &f)?)
 }

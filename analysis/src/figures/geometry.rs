@@ -117,7 +117,7 @@ fn chart<'a, 'b>(area: &'a DrawingArea<SVGBackend<'b>, Shift>, caption: &str, x:
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(FigError::plot)?;
     let fmt = |v: &f64| style::tick(*v);
-    c.configure_mesh().disable_mesh().x_desc("x [mm]").y_desc("y [mm]").axis_desc_style((FONT, style::TICK)).label_style((FONT, 14)).x_labels(4).y_labels(4).x_label_formatter(&fmt).y_label_formatter(&fmt).draw().map_err(FigError::plot)?;
+    c.configure_mesh().disable_mesh().x_desc("x [mm]").y_desc("y [mm]").axis_desc_style((FONT, style::AXIS)).label_style((FONT, style::TICK)).x_labels(4).y_labels(4).x_label_formatter(&fmt).y_label_formatter(&fmt).draw().map_err(FigError::plot)?;
     Ok(c)
 }
 
@@ -159,7 +159,7 @@ fn k_legend<'a, 'b: 'a>(ch: &mut Chart<'a, 'b>) -> Result<(), FigError> {
             .label(label)
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], k_colour(k).filled()));
     }
-    ch.configure_series_labels().label_font((FONT, 13)).background_style(WHITE.mix(0.9)).border_style(RGBColor(150, 150, 150)).position(SeriesLabelPosition::UpperRight).draw().map_err(FigError::plot)
+    ch.configure_series_labels().label_font((FONT, style::LEGEND)).background_style(WHITE.mix(0.9)).border_style(RGBColor(150, 150, 150)).position(SeriesLabelPosition::UpperRight).draw().map_err(FigError::plot)
 }
 
 /// Draw a geometry figure.
@@ -183,16 +183,9 @@ fn fig1(run: &RecordedRun, out: &Path) -> Drawn {
     let pad = 0.18 * (x1 - x0);
     let (xr, yr) = ((x0 - pad, x1 + pad), (y0 - 0.4 * pad, y1 + pad));
     let aspect = (yr.1 - yr.0) / (xr.1 - xr.0);
-    let root = SVGBackend::new(out, (560, (500.0 * aspect) as u32 + 80)).into_drawing_area();
+    let root = SVGBackend::new(out, (640, (570.0 * aspect) as u32 + 90)).into_drawing_area();
     root.fill(&WHITE).map_err(FigError::plot)?;
-    let title = format!(
-        "N = {}, μ = {}, {} grains; v_y = {} mm/s, P0 = {} kN/m",
-        s.run.sides,
-        style::tick(s.run.friction),
-        s.frame.grain_count(),
-        style::tick(s.run.top_velocity.abs() * MM),
-        style::tick(s.run.pressure / 1e3)
-    );
+    let title = format!("N = {}, μ = {}, {} grains", s.run.sides, style::tick(s.run.friction), s.frame.grain_count());
     let mut ch = chart(&root, &title, xr, yr)?;
     draw_grains(&mut ch, &s.frame, (x0 - 1.0, x1 + 1.0), (y0 - 1.0, y1 + 1.0), RGBColor(200, 200, 200).mix(1.0))?;
     let wall = BLACK.stroke_width(4);
@@ -215,9 +208,10 @@ fn fig1(run: &RecordedRun, out: &Path) -> Drawn {
     .map_err(FigError::plot)?;
     let lab = (FONT, style::AXIS).into_font().color(&colour(1));
     ch.draw_series([
-        Text::new("v_y".to_string(), (xm + 2.0 * head, y1 + 0.6 * pad), lab.clone()),
+        Text::new(format!("v_y = {} mm/s", style::tick(s.run.top_velocity.abs() * MM)), (xm + 2.0 * head, y1 + 0.6 * pad), lab.clone()),
         Text::new("P0".to_string(), (x0 - 0.7 * pad, ym + 4.0 * head), lab.clone()),
-        Text::new("P0".to_string(), (x1 + 0.3 * pad, ym + 4.0 * head), lab),
+        Text::new("P0".to_string(), (x1 + 0.3 * pad, ym + 4.0 * head), lab.clone()),
+        Text::new(format!("P0 = {} kN/m (side walls, servo)", style::tick(s.run.pressure / 1e3)), (x0, y0 - 0.15 * pad), lab),
     ])
     .map_err(FigError::plot)?;
     root.present().map_err(FigError::plot)?;
@@ -231,7 +225,7 @@ fn pick(runs: &[RecordedRun], sides: u32, mu: f64) -> Option<&RecordedRun> {
 
 fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text: &str) -> Result<(), FigError> {
     let (w, h) = area.dim_in_pixel();
-    let st = TextStyle::from((FONT, 15).into_font()).pos(plotters::style::text_anchor::Pos::new(
+    let st = TextStyle::from((FONT, style::LEGEND).into_font()).pos(plotters::style::text_anchor::Pos::new(
         plotters::style::text_anchor::HPos::Center,
         plotters::style::text_anchor::VPos::Center,
     ));
@@ -280,7 +274,7 @@ fn fig2(runs: &[RecordedRun], target: f64, out: &Path) -> Drawn {
     }
     let root = SVGBackend::new(out, (600, 620)).into_drawing_area();
     root.fill(&WHITE).map_err(FigError::plot)?;
-    let title = format!("A k = {k} cell (N = {}, μ = {}, ε = {:.3}); quadrons A_pc shaded", s.run.sides, style::tick(s.run.friction), s.strain);
+    let title = format!("k = {k} cell, N = {}, μ = {}, ε = {:.3}", s.run.sides, style::tick(s.run.friction), s.strain);
     let mut ch = chart(&root, &title, xr, yr)?;
     draw_grains(&mut ch, &s.frame, (xr.0 - ext, xr.1 + ext), (yr.0 - ext, yr.1 + ext), RGBColor(225, 225, 225).mix(1.0))?;
     ch.draw_series(quadrons.iter().map(|q| Polygon::new(q.clone(), colour(1).mix(0.45).filled())))
@@ -298,7 +292,7 @@ fn fig2(runs: &[RecordedRun], target: f64, out: &Path) -> Drawn {
         .map_err(FigError::plot)?
         .label("contacts")
         .legend(|(x, y)| Circle::new((x + 7, y), 4, BLACK.filled()));
-    ch.configure_series_labels().label_font((FONT, 14)).background_style(WHITE.mix(0.9)).border_style(RGBColor(150, 150, 150)).position(SeriesLabelPosition::UpperRight).draw().map_err(FigError::plot)?;
+    ch.configure_series_labels().label_font((FONT, style::LEGEND)).background_style(WHITE.mix(0.9)).border_style(RGBColor(150, 150, 150)).position(SeriesLabelPosition::UpperRight).draw().map_err(FigError::plot)?;
     root.present().map_err(FigError::plot)?;
     Ok(4)
 }
@@ -343,7 +337,11 @@ fn fig3(runs: &[RecordedRun], target: f64, out: &Path) -> Drawn {
         }
     }
     // Force chains for the most angular N at μ = 10.
-    let area = right.margin(60, 60, 0, 0);
+    // Equal scales: the plotting area (area less the y-label column, the x-label row and the
+    // caption) is made square.
+    let (w, h) = right.dim_in_pixel();
+    let pad = (h as i32 - (w as i32 + 14)).max(0) / 2;
+    let area = right.margin(pad, pad, 0, 0);
     match pick(runs, rows[0], 10.0) {
         None => note(&area, &format!("no recorded run N = {}, μ = 10", rows[0]))?,
         Some(r) => {
@@ -385,7 +383,7 @@ fn force_chains(area: &DrawingArea<SVGBackend<'_>, Shift>, s: &Scene) -> Result<
         .map_err(FigError::plot)?
         .label("contact force")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(3)));
-    ch.configure_series_labels().label_font((FONT, 13)).background_style(WHITE.mix(0.9)).border_style(RGBColor(150, 150, 150)).position(SeriesLabelPosition::UpperRight).draw().map_err(FigError::plot)
+    ch.configure_series_labels().label_font((FONT, style::LEGEND)).background_style(WHITE.mix(0.9)).border_style(RGBColor(150, 150, 150)).position(SeriesLabelPosition::UpperRight).draw().map_err(FigError::plot)
 }
 
 fn fig10(run: &RecordedRun, target: f64, out: &Path) -> Drawn {
@@ -393,7 +391,7 @@ fn fig10(run: &RecordedRun, target: f64, out: &Path) -> Drawn {
     let (x, y) = window(&s.frame, 0.18);
     let root = SVGBackend::new(out, (600, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(FigError::plot)?;
-    let title = format!("Cells (k ≥ 4) and their fitted ellipses: N = {}, μ = {}, ε = {:.3}", s.run.sides, style::tick(s.run.friction), s.strain);
+    let title = format!("Fitted ellipses, N = {}, μ = {}, ε = {:.3}", s.run.sides, style::tick(s.run.friction), s.strain);
     let mut ch = chart(&root, &title, x, y)?;
     draw_cells(&mut ch, &s.result, x, y)?;
     draw_grains(&mut ch, &s.frame, x, y, RGBColor(255, 255, 255).mix(0.0))?;

@@ -2,7 +2,8 @@
 
 use std::path::Path;
 
-use super::panel::{draw_grid, Panel, Series};
+use super::facets::{draw_facets, Facets, Layout, ShareY};
+use super::panel::Series;
 use super::{mu_label, DrawErr, Drawn};
 use crate::statistics::fit::{Family, Fit, Method};
 use crate::statistics::scaled_h::{HatSample, Scaling};
@@ -22,13 +23,10 @@ pub fn fig5(s: &Stats, out: &Path) -> Drawn {
     let mut sides: Vec<u32> = samples.iter().map(|h| h.sides).collect();
     sides.sort_unstable();
     sides.dedup();
-    let cols = sides.len().min(2);
-    let grid = (sides.len().div_ceil(cols), cols);
     let h_max = s.config.h_max;
-    let panels: Vec<Panel> = sides
+    let panels = sides
         .iter()
-        .enumerate()
-        .map(|(pi, &n)| {
+        .map(|&n| {
             let mut series = Vec::new();
             for (i, h) in samples.iter().filter(|h| h.sides == n).enumerate() {
                 let pts: Vec<(f64, f64)> = h.hist.centres().into_iter().zip(h.hist.pdf()).filter(|p| p.1 > 0.0).collect();
@@ -44,10 +42,12 @@ pub fn fig5(s: &Stats, out: &Path) -> Drawn {
                     series.push(Series::dashed(label, i, curve.collect()));
                 }
             }
-            Panel { title: format!("N = {n}"), x_label: "ĥ = h / h̄_k(μ)".into(), y_label: "P(ĥ)".into(), x_range: Some((0.0, h_max.min(3.0))), series, legend: pi == 0, ..Default::default() }
+            series
         })
         .collect();
-    Ok(draw_grid(out, grid, (640, 480), "Collapsed P(ĥ); dashed: Weibull fits", &panels)?)
+    let layout = Layout::Wrap { titles: sides.iter().map(|n| format!("N = {n}")).collect(), cols: 2 };
+    let f = Facets { layout, panels, x_label: "ĥ = h / h̄_k(μ)".into(), y_label: "P(ĥ)".into(), x_log: false, x_range: Some((0.0, h_max.min(3.0))), y_share: ShareY::All, zero_line: false, y_clip: None };
+    Ok(draw_facets(out, &f)?)
 }
 
 /// Figure 6: Weibull m, λ and k-Gamma k, θ of ĥ = h/h̄_k against N (bars: observed-information
@@ -61,10 +61,9 @@ pub fn fig6(s: &Stats, out: &Path) -> Drawn {
     let xs: Vec<f64> = samples.iter().map(|h| h.sides as f64).collect();
     let (x0, x1) = (xs.iter().cloned().fold(f64::INFINITY, f64::min) * 0.8, xs.iter().cloned().fold(0.0, f64::max) * 1.25);
     let spec = [(Family::Weibull, 0, "Weibull shape m", Some(3.1)), (Family::Weibull, 1, "Weibull scale λ", Some(0.949)), (Family::KGamma, 0, "k-Gamma shape k", None), (Family::KGamma, 1, "k-Gamma scale θ", None)];
-    let panels: Vec<Panel> = spec
+    let panels = spec
         .iter()
-        .enumerate()
-        .map(|(pi, &(fam, j, label, paper))| {
+        .map(|&(fam, j, _, paper)| {
             let mut series = Vec::new();
             for (ci, m) in [Method::Mle, Method::BinnedLsq].into_iter().enumerate() {
                 let sel: Vec<(f64, &Fit)> = samples.iter().filter_map(|h| find(h, fam, m).map(|f| (h.sides as f64, f))).collect();
@@ -77,8 +76,10 @@ pub fn fig6(s: &Stats, out: &Path) -> Drawn {
             if let Some(v) = paper {
                 series.push(Series::dashed("paper (Fig. 6)", 6, vec![(x0, v), (x1, v)]));
             }
-            Panel { title: label.into(), x_label: "polygon sides N".into(), y_label: label.split(' ').next_back().unwrap_or("").into(), x_log: true, x_range: Some((x0, x1)), series, legend: pi == 0, ..Default::default() }
+            series
         })
         .collect();
-    Ok(draw_grid(out, (2, 2), (640, 480), "Fits of P(ĥ), ĥ = h/h̄_k (bars: s.e.)", &panels)?)
+    let layout = Layout::Wrap { titles: spec.iter().map(|s| s.2.to_string()).collect(), cols: 2 };
+    let f = Facets { layout, panels, x_label: "polygon sides N".into(), y_label: String::new(), x_log: true, x_range: Some((x0, x1)), y_share: ShareY::None, zero_line: false, y_clip: None };
+    Ok(draw_facets(out, &f)?)
 }

@@ -8,6 +8,7 @@
 //! ([`style::missing`]) and [`Outcome::Missing`] is returned.
 
 pub mod cell_order;
+pub mod facets;
 pub mod geometry;
 pub mod h_hat;
 pub mod means;

@@ -47,9 +47,13 @@ pub fn fig15(s: &Stats, out: &Path) -> Drawn {
         return Err(DrawErr::Missing("It needs steady-state cells with k ≥ 4 and finite Δθ and τ/p in cells.parquet.".into()));
     };
     let draw = || -> Result<usize, FigError> {
-        let root = SVGBackend::new(out, (760, 520)).into_drawing_area();
+        // The colour bar widens the figure past a single panel: fonts scale with the width so
+        // the text prints at the single panels' size at one column width.
+        const W: u32 = 820;
+        let fs = |base: u32| (base as f64 * W as f64 / style::SINGLE.0 as f64).round() as u32;
+        let root = SVGBackend::new(out, (W, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(FigError::plot)?;
-        let (main, bar) = root.split_horizontally(640);
+        let (main, bar) = root.split_horizontally(650);
         let fmax = m.freq.iter().cloned().fold(0.0, f64::max).max(f64::MIN_POSITIVE);
         // τ/p is of order 1/P0 [m/N]; label it in units of 10^e m/N.
         let e = m.y_range[1].abs().log10().floor() as i32;
@@ -57,9 +61,9 @@ pub fn fig15(s: &Stats, out: &Path) -> Drawn {
         let (y0, y1) = (m.y_range[0] * sc, m.y_range[1] * sc);
         let mut chart = ChartBuilder::on(&main)
             .margin(10)
-            .caption(format!("{} steady-state cells (k ≥ 4); colour: relative frequency", m.cells), (FONT, style::LEGEND))
-            .x_label_area_size(48)
-            .y_label_area_size(78)
+            .caption(format!("{} steady-state cells (k ≥ 4)", m.cells), (FONT, fs(style::LEGEND)))
+            .x_label_area_size(60)
+            .y_label_area_size(96)
             .build_cartesian_2d(m.x_range[0]..m.x_range[1], y0..y1)
             .map_err(FigError::plot)?;
         let fmt = |v: &f64| style::tick(*v);
@@ -68,8 +72,10 @@ pub fn fig15(s: &Stats, out: &Path) -> Drawn {
             .disable_mesh()
             .x_desc("Δθ = θc − θs [deg]")
             .y_desc(format!("τ/p [10^{e} m/N]"))
-            .axis_desc_style((FONT, style::AXIS))
-            .label_style((FONT, style::TICK))
+            .axis_desc_style((FONT, fs(style::AXIS)))
+            .label_style((FONT, fs(style::TICK)))
+            .x_labels(5)
+            .y_labels(5)
             .x_label_formatter(&fmt)
             .y_label_formatter(&fmt)
             .draw()
@@ -85,14 +91,14 @@ pub fn fig15(s: &Stats, out: &Path) -> Drawn {
         // Colour bar: relative frequency 0 … max.
         let mut cb = ChartBuilder::on(&bar)
             .margin_top(40)
-            .margin_bottom(58)
-            .margin_right(50)
+            .margin_bottom(70)
+            .margin_right(44)
             .y_label_area_size(0)
-            .right_y_label_area_size(46)
+            .right_y_label_area_size(86)
             .build_cartesian_2d(0.0..1.0, 0.0..fmax)
             .map_err(FigError::plot)?;
-        let fmt2 = |v: &f64| format!("{:.1e}", v);
-        cb.configure_mesh().disable_mesh().disable_x_axis().y_labels(5).y_label_formatter(&fmt2).label_style((FONT, 14)).draw().map_err(FigError::plot)?;
+        let fmt2 = |v: &f64| style::tick(*v);
+        cb.configure_mesh().disable_mesh().disable_x_axis().y_labels(4).y_label_formatter(&fmt2).label_style((FONT, fs(style::TICK))).draw().map_err(FigError::plot)?;
         let steps = 64;
         cb.draw_series((0..steps).map(|i| {
             let a = fmax * i as f64 / steps as f64;
@@ -100,8 +106,8 @@ pub fn fig15(s: &Stats, out: &Path) -> Drawn {
             Rectangle::new([(0.0, a), (1.0, b)], viridis((i as f64 + 0.5) / steps as f64).filled())
         }))
         .map_err(FigError::plot)?;
-        let vert = (FONT, 15).into_font().transform(FontTransform::Rotate270);
-        root.draw(&Text::new("relative frequency", (742, 330), vert)).map_err(FigError::plot)?;
+        let vert = (FONT, fs(style::LEGEND)).into_font().transform(FontTransform::Rotate270);
+        root.draw(&Text::new("relative frequency", (W as i32 - 30, 400), vert)).map_err(FigError::plot)?;
         root.present().map_err(FigError::plot)?;
         Ok(1)
     };

@@ -11,6 +11,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::style::{self, colour, FONT};
 use super::FigError;
 
+/// A chart with f64 axes.
+pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
 /// One curve.
 #[derive(Clone, Debug, Default)]
 pub struct Series {
@@ -57,7 +60,7 @@ pub struct Panel {
     pub legend: bool,
 }
 
-fn finite_range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+pub fn finite_range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for x in v.filter(|x| x.is_finite()) {
         lo = lo.min(x);
@@ -74,7 +77,7 @@ fn finite_range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     Some((lo - pad, hi + pad))
 }
 
-fn marker<DB: DrawingBackend>(chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>, s: &Series, pts: &[(f64, f64)], c: RGBColor) -> Result<(), FigError> {
+fn marker<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Series, pts: &[(f64, f64)], c: RGBColor) -> Result<(), FigError> {
     let st = c.filled();
     match s.colour % 4 {
         0 => chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, st))).map(|_| ()),
@@ -83,6 +86,46 @@ fn marker<DB: DrawingBackend>(chart: &mut ChartContext<'_, DB, Cartesian2d<plott
         _ => chart.draw_series(pts.iter().map(|&p| Cross::new(p, 4, c.stroke_width(2)))).map(|_| ()),
     }
     .map_err(FigError::plot)
+}
+
+/// Draw one series (error bars, line or dashed curve or markers) on `chart`, x mapped by `tx`;
+/// with `legend` its label is registered for the chart's legend. Returns false when it has no
+/// finite point.
+pub fn draw_series<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, s: &Series, tx: &dyn Fn(f64) -> f64, legend: bool) -> Result<bool, FigError> {
+    let pts: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| (tx(x), y)).filter(|q| q.0.is_finite() && q.1.is_finite()).collect();
+    if pts.is_empty() {
+        return Ok(false);
+    }
+    let c = colour(s.colour);
+    let st = c.stroke_width(style::LINE);
+    if let Some(err) = &s.err {
+        let bars: Vec<((f64, f64), f64)> =
+            s.points.iter().zip(err).map(|(&(x, y), &e)| ((tx(x), y), e)).filter(|((x, y), e)| x.is_finite() && y.is_finite() && e.is_finite() && *e > 0.0).collect();
+        chart.draw_series(bars.iter().map(|&((x, y), e)| PathElement::new(vec![(x, y - e), (x, y + e)], c.stroke_width(1)))).map_err(FigError::plot)?;
+    }
+    let (dashed, marker_only) = (s.dashed, !s.line);
+    let anno = if s.dashed {
+        chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, st)).map_err(FigError::plot)?
+    } else if s.line {
+        chart.draw_series(LineSeries::new(pts.clone(), st)).map_err(FigError::plot)?
+    } else {
+        chart.draw_series(pts.iter().map(|&q| Circle::new(q, 3, c.filled()))).map_err(FigError::plot)?
+    };
+    if legend && !s.label.is_empty() {
+        anno.label(s.label.as_str()).legend(move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
+            if marker_only {
+                Circle::new((x + 10, y), 4, c.filled()).into_dyn()
+            } else if dashed {
+                PathElement::new(vec![(x, y), (x + 8, y)], st).into_dyn()
+            } else {
+                PathElement::new(vec![(x, y), (x + 20, y)], st).into_dyn()
+            }
+        });
+    }
+    if s.markers && !s.dashed {
+        marker(chart, s, &pts, c)?;
+    }
+    Ok(true)
 }
 
 fn trim(s: String) -> String {
@@ -129,42 +172,9 @@ pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) 
         .map_err(FigError::plot)?;
     let mut n = 0;
     for s in &p.series {
-        let pts: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| (tx(x), y)).filter(|q| q.0.is_finite() && q.1.is_finite()).collect();
-        if pts.is_empty() {
-            continue;
+        if draw_series(&mut chart, s, &tx, true)? {
+            n += 1;
         }
-        let c = colour(s.colour);
-        let st = c.stroke_width(style::LINE);
-        if let Some(err) = &s.err {
-            let bars: Vec<((f64, f64), f64)> =
-                s.points.iter().zip(err).map(|(&(x, y), &e)| ((tx(x), y), e)).filter(|((x, y), e)| x.is_finite() && y.is_finite() && e.is_finite() && *e > 0.0).collect();
-            chart.draw_series(bars.iter().map(|&((x, y), e)| PathElement::new(vec![(x, y - e), (x, y + e)], c.stroke_width(1)))).map_err(FigError::plot)?;
-        }
-        let legend_style = st;
-        let dashed = s.dashed;
-        let marker_only = !s.line;
-        let anno = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, st)).map_err(FigError::plot)?
-        } else if s.line {
-            chart.draw_series(LineSeries::new(pts.clone(), st)).map_err(FigError::plot)?
-        } else {
-            chart.draw_series(pts.iter().map(|&q| Circle::new(q, 3, c.filled()))).map_err(FigError::plot)?
-        };
-        if !s.label.is_empty() {
-            anno.label(s.label.as_str()).legend(move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
-                if marker_only {
-                    Circle::new((x + 10, y), 4, c.filled()).into_dyn()
-                } else if dashed {
-                    PathElement::new(vec![(x, y), (x + 8, y)], legend_style).into_dyn()
-                } else {
-                    PathElement::new(vec![(x, y), (x + 20, y)], legend_style).into_dyn()
-                }
-            });
-        }
-        if s.markers && !s.dashed {
-            marker(&mut chart, s, &pts, c)?;
-        }
-        n += 1;
     }
     if p.x_log {
         let mut ticks: Vec<f64> = p.series.iter().filter(|s| !s.dashed).flat_map(|s| s.points.iter().map(|q| q.0)).filter(|x| x.is_finite() && *x > 0.0).collect();

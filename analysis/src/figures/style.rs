@@ -1,7 +1,9 @@
 //! Shared figure style: Okabe–Ito colours (colour-blind safe), a marker per series for
 //! grey-scale prints, font sizes chosen so a 640 px wide single panel printed at one column
-//! width (≈ 8.5 cm) has ≈ 8 pt text, a viridis-like sequential map for heatmaps, and the
-//! "data missing" placeholder.
+//! width (≈ 8.5 cm, as the paper prints its figures) has text of 6.7–7.3 pt (plotters' SVG
+//! backend writes `font-size` = size / 1.24; `tests/figures_*.rs` check ≥ 6 pt on every
+//! figure), a viridis-like sequential map for heatmaps, and the "data missing" placeholder.
+//! Multi-panel figures use [`super::facets`], sized against its own fixed width.
 
 use std::path::Path;
 
@@ -29,10 +31,10 @@ pub fn colour(i: usize) -> RGBColor {
 /// Font family.
 pub const FONT: &str = "sans-serif";
 /// Axis description, tick label, legend and title sizes [px].
-pub const AXIS: u32 = 22;
-pub const TICK: u32 = 18;
-pub const LEGEND: u32 = 17;
-pub const TITLE: u32 = 22;
+pub const AXIS: u32 = 24;
+pub const TICK: u32 = 22;
+pub const LEGEND: u32 = 22;
+pub const TITLE: u32 = 24;
 /// Single-panel size [px].
 pub const SINGLE: (u32, u32) = (640, 480);
 /// Line width [px].

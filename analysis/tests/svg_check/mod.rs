@@ -111,3 +111,11 @@ pub fn has_nan(els: &[El]) -> bool {
 pub fn texts(els: &[El]) -> Vec<String> {
     els.iter().filter(|e| e.name == "text").map(|e| e.text.trim().to_string()).collect()
 }
+
+/// Smallest font size of the SVG in points when the whole figure is printed `print_mm` wide
+/// (the paper prints figures at one column, 85 mm, or across the page, 178 mm).
+pub fn smallest_pt(els: &[El], print_mm: f64) -> f64 {
+    let width: f64 = els[0].attrs["width"].parse().expect("svg width");
+    let min_px = els.iter().filter_map(|e| e.attrs.get("font-size")).map(|v| v.trim_end_matches("px").parse::<f64>().expect("font-size")).fold(f64::INFINITY, f64::min);
+    min_px / width * print_mm / 25.4 * 72.0
+}
