@@ -5,6 +5,7 @@
 //! * [`clip`]: labelled Sutherland–Hodgman clipping of a convex polygon and the summary of the
 //!   overlap polygon (area A, centroid P, boundary intersection points, tangent t).
 //! * [`overlap`]: polygon–polygon overlap restricted to the local edge chains (no O(N²) loop).
+//! * [`separation`]: separating-axis rejection on the edges facing the other polygon.
 //! * [`halfplane`]: polygon–wall (half-plane) overlap.
 //! * [`naive`]: the O(N·M) full-polygon reference used by the tests.
 
@@ -13,6 +14,7 @@ pub mod clip;
 pub mod halfplane;
 pub mod naive;
 pub mod overlap;
+pub mod separation;
 pub mod shape;
 
 pub use clip::{ClipPoly, Overlap};

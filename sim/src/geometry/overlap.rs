@@ -17,12 +17,14 @@
 //! points. The window is applied with dot products against cos β − m, the margin
 //! m = [`super::angle::SELECT_MARGIN`] making it conservative against rounding; a separating-axis
 //! test along the line of centres (the supports of both polygons) rejects most near misses
-//! before any clipping.
+//! before any clipping, and the normals of the edges at the two facing vertices
+//! ([`super::separation`]) reject nearly all the remaining pairs that are apart.
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 
 use super::angle::{fast_atan2, SELECT_MARGIN};
 use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
+use super::separation::facing_edges_separate;
 use super::shape::UnitPolygon;
 use std::f64::consts::PI;
 
@@ -74,6 +76,14 @@ pub struct Facing {
     pub support: f64,
     /// Index of the vertex nearest the direction d̂ (0 where not computed).
     pub nearest: usize,
+    /// The edge at `nearest` facing d̂ most (edge k runs from vertex k to k+1): of the two
+    /// edges at `nearest`, the one whose other end has the larger u·d̂ (0 where not computed).
+    pub edge: usize,
+    /// Whether `edge` was computed, i.e. whether [`super::separation`] is used: only for
+    /// polygons of at most [`SMALL_POLYGON`] sides, where it pays (for many-sided polygons the
+    /// centre-line test already rejects most near misses, and the edge test costs more on the
+    /// contacts than it saves on the misses; measured on the benchmark piles).
+    pub has_edge: bool,
 }
 
 /// Polygons with at most this many sides are clipped whole (their chains would save little),
@@ -94,6 +104,8 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
         chain: Chain::Full,
         support: p.r,
         nearest: 0,
+        edge: 0,
+        has_edge: false,
     };
     if d <= r_other {
         return full;
@@ -105,6 +117,17 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
     let (c, s) = (p.cs[0], p.cs[1]);
     let (lx, ly) = (ux * c + uy * s, uy * c - ux * s);
     let dot = |k: usize| dirs[k][0] * lx + dirs[k][1] * ly;
+    let next = |k: usize| if k + 1 == n { 0 } else { k + 1 };
+    let prev = |k: usize| if k == 0 { n - 1 } else { k - 1 };
+    let facing_edge = |k0: usize| {
+        let km = prev(k0);
+        // a select, not a branch: which of the two edges faces d̂ is unpredictable
+        if dot(next(k0)) >= dot(km) {
+            k0
+        } else {
+            km
+        }
+    };
     if n <= SMALL_POLYGON {
         let mut k0 = 0;
         let mut best = dot(0);
@@ -119,6 +142,8 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
             chain: Chain::Full,
             support: rs * best,
             nearest: k0,
+            edge: facing_edge(k0),
+            has_edge: true,
         };
     }
     let c2 = d * d - r_other * r_other;
@@ -132,8 +157,6 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
     if cos_w <= 0.0 {
         return full;
     }
-    let next = |k: usize| if k + 1 == n { 0 } else { k + 1 };
-    let prev = |k: usize| if k == 0 { n - 1 } else { k - 1 };
     let (k0, best) = {
         let x = fast_atan2(ly, lx) * (n as f64 / (2.0 * PI)) + (2 * n) as f64 + 0.5;
         let mut k0 = x as usize; // in [n, 3n]: reduce without an integer division
@@ -171,12 +194,16 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
             chain: Chain::Full,
             support,
             nearest: k0,
+            edge: 0,
+            has_edge: false,
         };
     }
     Facing {
         chain: Chain::Range { start: lo, edges },
         support,
         nearest: k0,
+        edge: 0,
+        has_edge: false,
     }
 }
 
@@ -234,6 +261,10 @@ pub fn polygon_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) 
     let fb = select_chain(b, [-dx, -dy], d, a.r);
     // separating axis along the line of centres
     if fa.support + fb.support <= d {
+        return None;
+    }
+    // separating axes along the facing edges (no false rejections, see `separation`)
+    if fa.has_edge && fb.has_edge && facing_edges_separate(a, &fa, b, &fb) {
         return None;
     }
     let [w0, w1] = &mut s.work;

@@ -26,6 +26,10 @@ pub struct UnitPolygon {
     sides: u32,
     /// Vertex directions, counter-clockwise from angle 0.
     pub dirs: Vec<[f64; 2]>,
+    /// Outward unit normal of edge k (vertex k → k+1): (cos((k+½)·2π/N), sin((k+½)·2π/N)).
+    pub normals: Vec<[f64; 2]>,
+    /// cos(π/N): the apothem (distance of every edge from the centre) per unit circum-radius.
+    apothem: f64,
 }
 
 impl UnitPolygon {
@@ -39,7 +43,24 @@ impl UnitPolygon {
                 [c, s]
             })
             .collect();
-        UnitPolygon { sides, dirs }
+        let normals = (0..sides)
+            .map(|k| {
+                let (s, c) = (h * (k as f64 + 0.5)).sin_cos();
+                [c, s]
+            })
+            .collect();
+        UnitPolygon {
+            sides,
+            dirs,
+            normals,
+            apothem: (0.5 * h).cos(),
+        }
+    }
+
+    /// Apothem per unit circum-radius, cos(π/N).
+    #[inline]
+    pub fn apothem(&self) -> f64 {
+        self.apothem
     }
 
     /// Number of sides N.
