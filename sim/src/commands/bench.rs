@@ -19,6 +19,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             "grains": r.grains,
             "steps": r.steps,
             "seconds": r.seconds,
+            "cpu_seconds": r.cpu_seconds,
             "particle_steps_per_s": r.particle_steps_per_s,
             "contacts": r.contacts,
         });
@@ -30,6 +31,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         println!("grains              {}", r.grains);
         println!("steps               {}", r.steps);
         println!("seconds             {:.3}", r.seconds);
+        match r.cpu_seconds {
+            Some(c) => println!("cpu seconds         {c:.2} (all threads)"),
+            None => println!("cpu seconds         unavailable"),
+        }
         println!("particle-steps/s    {:.3e}", r.particle_steps_per_s);
         println!("contacts            {}", r.contacts);
     }

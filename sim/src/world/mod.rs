@@ -61,7 +61,9 @@ pub struct World {
     servo: ServoParams,
     limits: StabilityLimits,
     threads: usize,
-    pool: Option<rayon::ThreadPool>,
+    /// The local pool (threads > 1); shared so that [`World::step`] can enter it while
+    /// borrowing the world mutably.
+    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     grain_partials: Vec<BlockPartial>,
     pair_partials: Vec<BlockPartial>,
 }
@@ -106,7 +108,7 @@ impl World {
             cfg.threads
         };
         let pool = if threads > 1 {
-            Some(
+            Some(std::sync::Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
@@ -114,7 +116,7 @@ impl World {
                         threads,
                         message: e.to_string(),
                     })?,
-            )
+            ))
         } else {
             None
         };

@@ -41,6 +41,16 @@ impl World {
     /// [`super::StabilityLimits::max_step_fraction`] of its radius per step) it returns
     /// [`SimError::Unstable`] naming the grains and the time; the state is then not usable.
     pub fn step(&mut self) -> Result<(), SimError> {
+        // Enter the pool once per step: the three parallel loops below then start from a
+        // worker thread (rayon runs `install` directly there), instead of each handing the work
+        // to the pool and putting the calling thread to sleep until it is done.
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| self.step_in_pool()),
+            None => self.step_in_pool(),
+        }
+    }
+
+    fn step_in_pool(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         self.walls.advance(dt, &self.servo);
         let (max_disp2, bad) = self.kick_drift();
