@@ -83,34 +83,46 @@ pub fn clip_by_line(
 ) -> bool {
     let n = src.len;
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+    let (sx, sy, so) = (&src.x[..n], &src.y[..n], &src.o[..n]);
+    let side = &mut src.side[..n];
     let mut any_out = false;
-    for k in 0..n {
-        let s = ex * (src.y[k] - a[1]) - ey * (src.x[k] - a[0]);
-        src.side[k] = s;
-        any_out |= s < 0.0;
+    for ((s, &x), &y) in side.iter_mut().zip(sx).zip(sy) {
+        let v = ex * (y - a[1]) - ey * (x - a[0]);
+        *s = v;
+        any_out |= v < 0.0;
     }
     if !any_out {
         return false;
     }
     dst.ensure(n + 2);
-    dst.clear();
+    let (dx, dy, dq) = (&mut dst.x[..n + 2], &mut dst.y[..n + 2], &mut dst.o[..n + 2]);
+    let side = &src.side[..n];
+    let mut w = 0;
     for k in 0..n {
         let k1 = if k + 1 == n { 0 } else { k + 1 };
-        let (sp, sq) = (src.side[k], src.side[k1]);
-        let (px, py, lab) = (src.x[k], src.y[k], src.o[k]);
+        let (sp, sq) = (side[k], side[k1]);
+        let (px, py, lab) = (sx[k], sy[k], so[k]);
         if sp >= 0.0 {
-            if sq >= 0.0 {
-                dst.push(px, py, lab);
-            } else {
-                dst.push(px, py, lab);
+            dx[w] = px;
+            dy[w] = py;
+            dq[w] = lab;
+            w += 1;
+            if sq < 0.0 {
                 let f = sp / (sp - sq);
-                dst.push(px + f * (src.x[k1] - px), py + f * (src.y[k1] - py), owner);
+                dx[w] = px + f * (sx[k1] - px);
+                dy[w] = py + f * (sy[k1] - py);
+                dq[w] = owner;
+                w += 1;
             }
         } else if sq >= 0.0 {
             let f = sp / (sp - sq);
-            dst.push(px + f * (src.x[k1] - px), py + f * (src.y[k1] - py), lab);
+            dx[w] = px + f * (sx[k1] - px);
+            dy[w] = py + f * (sy[k1] - py);
+            dq[w] = lab;
+            w += 1;
         }
     }
+    dst.len = w;
     true
 }
 
@@ -138,11 +150,12 @@ pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
     if n < 3 {
         return None;
     }
-    let (x0, y0) = (p.x[0], p.y[0]);
+    let (px, py, po) = (&p.x[..n], &p.y[..n], &p.o[..n]);
+    let (x0, y0) = (px[0], py[0]);
     let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
     for k in 1..n - 1 {
-        let (ux, uy) = (p.x[k] - x0, p.y[k] - y0);
-        let (vx, vy) = (p.x[k + 1] - x0, p.y[k + 1] - y0);
+        let (ux, uy) = (px[k] - x0, py[k] - y0);
+        let (vx, vy) = (px[k + 1] - x0, py[k + 1] - y0);
         let cr = ux * vy - uy * vx;
         a2 += cr;
         cx += cr * (ux + vx);
@@ -153,8 +166,8 @@ pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
     }
     let centroid = [x0 + cx / (3.0 * a2), y0 + cy / (3.0 * a2)];
     let is_point = |k: usize| {
-        let prev = p.o[if k == 0 { n - 1 } else { k - 1 }];
-        let cur = p.o[k];
+        let prev = po[if k == 0 { n - 1 } else { k - 1 }];
+        let cur = po[k];
         prev != cur && prev != ARTIFICIAL && cur != ARTIFICIAL
     };
     let first = (0..n).find(|&k| is_point(k));
@@ -167,13 +180,13 @@ pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
     };
     let Some(f) = first else { return Some(out) };
     let (mut tx, mut ty) = (0.0, 0.0);
-    let (mut qx, mut qy, mut owner) = (p.x[f], p.y[f], p.o[f]);
+    let (mut qx, mut qy, mut owner) = (px[f], py[f], po[f]);
     let (mut prx, mut pry) = (0.0, 0.0); // previous vertex relative to q
     let mut cap2 = 0.0;
     let mut k = f;
     for _ in 0..n {
         k = if k + 1 == n { 0 } else { k + 1 };
-        let (rx, ry) = (p.x[k] - qx, p.y[k] - qy);
+        let (rx, ry) = (px[k] - qx, py[k] - qy);
         cap2 += prx * ry - pry * rx;
         if is_point(k) {
             out.points += 1;
@@ -193,9 +206,9 @@ pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
                     _ => {}
                 }
             }
-            qx = p.x[k];
-            qy = p.y[k];
-            owner = p.o[k];
+            qx = px[k];
+            qy = py[k];
+            owner = po[k];
             prx = 0.0;
             pry = 0.0;
             cap2 = 0.0;

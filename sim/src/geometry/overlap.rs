@@ -214,34 +214,44 @@ fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &
     let n = p.unit.dirs.len();
     let (ox, oy) = (p.c[0] - origin[0], p.c[1] - origin[1]);
     let (rc, rs) = (p.r * p.cs[0], p.r * p.cs[1]);
-    out.clear();
+    let dirs = &p.unit.dirs[..];
+    let vertex = |u: &[f64; 2]| (ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1]);
     match chain {
         Chain::Full => {
             // start one vertex before the one facing the neighbour, so that the facing edges
             // come first when this polygon supplies the clip lines
             out.ensure(n);
             let start = if f.nearest == 0 { n - 1 } else { f.nearest - 1 };
-            for u in p.unit.dirs[start..].iter().chain(&p.unit.dirs[..start]) {
-                out.push(
-                    ox + rc * u[0] - rs * u[1],
-                    oy + rs * u[0] + rc * u[1],
-                    owner,
-                );
+            let (xs, ys) = (&mut out.x[..n], &mut out.y[..n]);
+            // vertices start..n, then 0..start
+            let (head, tail) = (n - start, start);
+            for ((x, y), u) in xs[..head].iter_mut().zip(&mut ys[..head]).zip(&dirs[start..]) {
+                (*x, *y) = vertex(u);
             }
+            for ((x, y), u) in xs[head..].iter_mut().zip(&mut ys[head..]).zip(&dirs[..tail]) {
+                (*x, *y) = vertex(u);
+            }
+            out.o[..n].fill(owner);
+            out.len = n;
         }
         Chain::Range { start, edges } => {
-            out.ensure(edges + 2);
+            // vertices start..=start+edges (cyclically), then the centre; the last chain
+            // vertex and the centre start the two artificial radii
+            let len = edges + 2;
+            out.ensure(len);
+            let (xs, ys, os) = (&mut out.x[..len], &mut out.y[..len], &mut out.o[..len]);
             let mut k = start;
             for e in 0..=edges {
-                let u = p.unit.dirs[k];
-                let lab = if e == edges { ARTIFICIAL } else { owner };
-                out.push(ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1], lab);
+                (xs[e], ys[e]) = vertex(&dirs[k]);
+                os[e] = owner;
                 k += 1;
                 if k == n {
                     k = 0;
                 }
             }
-            out.push(ox, oy, ARTIFICIAL);
+            os[edges] = ARTIFICIAL;
+            (xs[edges + 1], ys[edges + 1], os[edges + 1]) = (ox, oy, ARTIFICIAL);
+            out.len = len;
         }
     }
 }
@@ -270,14 +280,14 @@ pub fn polygon_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) 
     let [w0, w1] = &mut s.work;
     build_fan(a, &fa, a.c, OWNER_A, w0);
     build_fan(b, &fb, a.c, OWNER_B, &mut s.clip);
-    let clip = &s.clip;
-    let m = clip.len;
+    let m = s.clip.len;
+    let (cx, cy, co) = (&s.clip.x[..m], &s.clip.y[..m], &s.clip.o[..m]);
     let (mut cur, mut nxt) = (w0, w1);
     for k in 0..m {
         let k1 = if k + 1 == m { 0 } else { k + 1 };
-        let pa = [clip.x[k], clip.y[k]];
-        let pb = [clip.x[k1], clip.y[k1]];
-        if clip_by_line(cur, pa, pb, clip.o[k], nxt) {
+        let pa = [cx[k], cy[k]];
+        let pb = [cx[k1], cy[k1]];
+        if clip_by_line(cur, pa, pb, co[k], nxt) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {
                 return None;
