@@ -4,7 +4,7 @@
 //! state is cached next to /tmp so that repeated runs skip the ~10 s preparation.
 
 use quadron_sim::bench::{bench_world, load_scene, BENCH_RELAX_MAX_STEPS, BENCH_RELAX_TARGET};
-use quadron_sim::geometry::overlap::select_chain;
+use quadron_sim::geometry::overlap::{select_chain, Chain};
 use quadron_sim::geometry::separation::facing_edges_separate;
 use quadron_sim::geometry::{polygon_overlap, PolygonRef, Scratch};
 use quadron_sim::world::grains::Grains;
@@ -56,6 +56,7 @@ fn main() {
     let mut nl = NeighborList::new(0.2 * g.min_radius());
     nl.rebuild(&g);
     let (mut circle, mut sat, mut empty, mut hit, mut edge_sat) = (0, 0, 0, 0, 0);
+    let (mut full, mut range_edges) = (0, 0);
     let mut s = Scratch::default();
     for p in &nl.pairs {
         let (i, j) = (p.i as usize, p.j as usize);
@@ -79,6 +80,12 @@ fn main() {
             sat += 1;
             continue;
         }
+        for f in [&fa, &fb] {
+            match f.chain {
+                Chain::Full => full += 1,
+                Chain::Range { edges, .. } => range_edges += edges,
+            }
+        }
         if fa.has_edge && fb.has_edge && facing_edges_separate(&a, &fa, &b, &fb) {
             edge_sat += 1;
         }
@@ -91,6 +98,7 @@ fn main() {
         "pairs {} circle-reject {circle} sat-reject {sat} clip-empty {empty} (edge-SAT rejects {edge_sat}) overlap {hit}",
         nl.pairs.len()
     );
+    println!("chains past the centre-line test: {full} full, {range_edges} edges in ranges");
     // time polygon_overlap per class
     let classes: Vec<u8> = nl
         .pairs
