@@ -216,16 +216,15 @@ impl World {
                 let gi = base + k;
                 let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
                 for &e in &adj[adj_start[gi] as usize..adj_start[gi + 1] as usize] {
+                    // role 0 (grain i): −F and τ_i; role 1 (grain j): +F and τ_j. Selected
+                    // arithmetically, not by a branch (the roles alternate unpredictably);
+                    // x + (−1)·y is exactly x − y, so the sums are unchanged to the bit.
                     let p = &results[(e >> 1) as usize];
-                    if e & 1 == 0 {
-                        fx -= p[0];
-                        fy -= p[1];
-                        tq += p[2];
-                    } else {
-                        fx += p[0];
-                        fy += p[1];
-                        tq += p[3];
-                    }
+                    let role = (e & 1) as usize;
+                    let sign = [-1.0, 1.0][role];
+                    fx += sign * p[0];
+                    fy += sign * p[1];
+                    tq += p[2 + role];
                 }
                 let pos = pos_c[gi];
                 let r = radius_c[gi];
