@@ -81,8 +81,8 @@ pub struct Facing {
     pub edge: usize,
     /// Whether `edge` was computed, i.e. whether [`super::separation`] is used: only for
     /// polygons of at most [`SMALL_POLYGON`] sides, where it pays (for many-sided polygons the
-    /// centre-line test already rejects most near misses, and the edge test costs more on the
-    /// contacts than it saves on the misses; measured on the benchmark piles).
+    /// centre-line test already rejects most near misses; on the N = 64 bench pile the edge
+    /// test saved no more than it cost, even when skipped for the previous step's contacts).
     pub has_edge: bool,
 }
 
@@ -259,6 +259,19 @@ fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &
 /// Exact overlap A ∩ B of two regular polygons: area, centroid (world coordinates) and tangent
 /// (n = (t_y, −t_x) from A into B). `None` if they do not overlap.
 pub fn polygon_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) -> Option<Overlap> {
+    polygon_overlap_hinted(a, b, s, false)
+}
+
+/// [`polygon_overlap`] for a pair expected to overlap (`likely_overlap`, e.g. in contact at the
+/// previous step): the facing-edge separation test ([`super::separation`]), which only pays
+/// for pairs that turn out to be apart, is skipped. The result is the same either way (the
+/// test only rejects pairs that the clipping finds apart), only the cost differs.
+pub fn polygon_overlap_hinted(
+    a: &PolygonRef<'_>,
+    b: &PolygonRef<'_>,
+    s: &mut Scratch,
+    likely_overlap: bool,
+) -> Option<Overlap> {
     let dx = b.c[0] - a.c[0];
     let dy = b.c[1] - a.c[1];
     let d2 = dx * dx + dy * dy;
@@ -274,7 +287,7 @@ pub fn polygon_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) 
         return None;
     }
     // separating axes along the facing edges (no false rejections, see `separation`)
-    if fa.has_edge && fb.has_edge && facing_edges_separate(a, &fa, b, &fb) {
+    if !likely_overlap && fa.has_edge && fb.has_edge && facing_edges_separate(a, &fa, b, &fb) {
         return None;
     }
     let [w0, w1] = &mut s.work;

@@ -21,7 +21,8 @@
 //! [`Facing::has_edge`]): on the hexagon pile it rejects every pair that the centre-line test
 //! leaves and the clipping finds apart (27 % of the Verlet pairs), which then cost ~50 ns instead
 //! of ~105 ns; for 64-gons such pairs are rare (4 %) and the test would cost more on the
-//! contacts than it saves.
+//! contacts than it saves. Since it costs ~20 ns on a pair in contact, the engine skips it for
+//! the pairs in contact at the previous step ([`super::overlap::polygon_overlap_hinted`]).
 
 use super::overlap::{Facing, PolygonRef};
 

@@ -1,6 +1,6 @@
 //! Narrow phase and contact law of one grain–grain pair.
 //!
-//! For a candidate (i, j): bounding-circle reject, exact overlap ([`polygon_overlap`]) giving
+//! For a candidate (i, j): bounding-circle reject, exact overlap ([`crate::geometry::polygon_overlap`]) giving
 //! A, P and t; n = (t_y, −t_x) from i into j (if ∂A and ∂B do not cross, n falls back to the
 //! direction of the centres); then F_N from [`normal_force`] with Ȧ = (A − A_prev)/Δt, F_T from
 //! [`cundall_strack`] with v_T = (v_j + ω_j × r_j − v_i − ω_i × r_i)·t, the force by i on j
@@ -17,7 +17,8 @@ use crate::contact::{characteristic_length, cundall_strack, normal_force, Materi
 /// [`crate::contact::params::DEFAULT_TANGENTIAL_DAMPING_RATIO`] for the physics and why the
 /// area law needs it).
 pub const TANGENTIAL_DAMPING_RATIO: f64 = DEFAULT_TANGENTIAL_DAMPING_RATIO;
-use crate::geometry::{polygon_overlap, PolygonRef, Scratch};
+use crate::geometry::overlap::polygon_overlap_hinted;
+use crate::geometry::{PolygonRef, Scratch};
 
 /// Mark a pair as not in contact and drop its history.
 #[inline]
@@ -67,7 +68,8 @@ pub fn compute_pair(
         cs: [pj[2], pj[3]],
         unit: &g.shapes[g.shape[j] as usize],
     };
-    let Some(o) = polygon_overlap(&a, &b, s) else {
+    // a contact of the last step almost always persists: skip the separation pre-test for it
+    let Some(o) = polygon_overlap_hinted(&a, &b, s, slot.active) else {
         open(slot, out);
         return 0.0;
     };
