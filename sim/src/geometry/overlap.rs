@@ -17,12 +17,14 @@
 //! points. The window is applied with dot products against cos β − m, the margin
 //! m = [`super::angle::SELECT_MARGIN`] making it conservative against rounding; a separating-axis
 //! test along the line of centres (the supports of both polygons) rejects most near misses
-//! before any clipping.
+//! before any clipping, and the normals of the edges at the two facing vertices
+//! ([`super::separation`]) reject nearly all the remaining pairs that are apart.
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 
 use super::angle::{fast_atan2, SELECT_MARGIN};
 use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
+use super::separation::facing_edges_separate;
 use super::shape::UnitPolygon;
 use std::f64::consts::PI;
 
@@ -74,6 +76,14 @@ pub struct Facing {
     pub support: f64,
     /// Index of the vertex nearest the direction d̂ (0 where not computed).
     pub nearest: usize,
+    /// The edge at `nearest` facing d̂ most (edge k runs from vertex k to k+1): of the two
+    /// edges at `nearest`, the one whose other end has the larger u·d̂ (0 where not computed).
+    pub edge: usize,
+    /// Whether `edge` was computed, i.e. whether [`super::separation`] is used: only for
+    /// polygons of at most [`SMALL_POLYGON`] sides, where it pays (for many-sided polygons the
+    /// centre-line test already rejects most near misses; on the N = 64 bench pile the edge
+    /// test saved no more than it cost, even when skipped for the previous step's contacts).
+    pub has_edge: bool,
 }
 
 /// Polygons with at most this many sides are clipped whole (their chains would save little),
@@ -94,6 +104,8 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
         chain: Chain::Full,
         support: p.r,
         nearest: 0,
+        edge: 0,
+        has_edge: false,
     };
     if d <= r_other {
         return full;
@@ -105,6 +117,17 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
     let (c, s) = (p.cs[0], p.cs[1]);
     let (lx, ly) = (ux * c + uy * s, uy * c - ux * s);
     let dot = |k: usize| dirs[k][0] * lx + dirs[k][1] * ly;
+    let next = |k: usize| if k + 1 == n { 0 } else { k + 1 };
+    let prev = |k: usize| if k == 0 { n - 1 } else { k - 1 };
+    let facing_edge = |k0: usize| {
+        let km = prev(k0);
+        // a select, not a branch: which of the two edges faces d̂ is unpredictable
+        if dot(next(k0)) >= dot(km) {
+            k0
+        } else {
+            km
+        }
+    };
     if n <= SMALL_POLYGON {
         let mut k0 = 0;
         let mut best = dot(0);
@@ -119,6 +142,8 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
             chain: Chain::Full,
             support: rs * best,
             nearest: k0,
+            edge: facing_edge(k0),
+            has_edge: true,
         };
     }
     let c2 = d * d - r_other * r_other;
@@ -132,8 +157,6 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
     if cos_w <= 0.0 {
         return full;
     }
-    let next = |k: usize| if k + 1 == n { 0 } else { k + 1 };
-    let prev = |k: usize| if k == 0 { n - 1 } else { k - 1 };
     let (k0, best) = {
         let x = fast_atan2(ly, lx) * (n as f64 / (2.0 * PI)) + (2 * n) as f64 + 0.5;
         let mut k0 = x as usize; // in [n, 3n]: reduce without an integer division
@@ -171,12 +194,16 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
             chain: Chain::Full,
             support,
             nearest: k0,
+            edge: 0,
+            has_edge: false,
         };
     }
     Facing {
         chain: Chain::Range { start: lo, edges },
         support,
         nearest: k0,
+        edge: 0,
+        has_edge: false,
     }
 }
 
@@ -187,34 +214,44 @@ fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &
     let n = p.unit.dirs.len();
     let (ox, oy) = (p.c[0] - origin[0], p.c[1] - origin[1]);
     let (rc, rs) = (p.r * p.cs[0], p.r * p.cs[1]);
-    out.clear();
+    let dirs = &p.unit.dirs[..];
+    let vertex = |u: &[f64; 2]| (ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1]);
     match chain {
         Chain::Full => {
             // start one vertex before the one facing the neighbour, so that the facing edges
             // come first when this polygon supplies the clip lines
             out.ensure(n);
             let start = if f.nearest == 0 { n - 1 } else { f.nearest - 1 };
-            for u in p.unit.dirs[start..].iter().chain(&p.unit.dirs[..start]) {
-                out.push(
-                    ox + rc * u[0] - rs * u[1],
-                    oy + rs * u[0] + rc * u[1],
-                    owner,
-                );
+            let (xs, ys) = (&mut out.x[..n], &mut out.y[..n]);
+            // vertices start..n, then 0..start
+            let (head, tail) = (n - start, start);
+            for ((x, y), u) in xs[..head].iter_mut().zip(&mut ys[..head]).zip(&dirs[start..]) {
+                (*x, *y) = vertex(u);
             }
+            for ((x, y), u) in xs[head..].iter_mut().zip(&mut ys[head..]).zip(&dirs[..tail]) {
+                (*x, *y) = vertex(u);
+            }
+            out.o[..n].fill(owner);
+            out.len = n;
         }
         Chain::Range { start, edges } => {
-            out.ensure(edges + 2);
+            // vertices start..=start+edges (cyclically), then the centre; the last chain
+            // vertex and the centre start the two artificial radii
+            let len = edges + 2;
+            out.ensure(len);
+            let (xs, ys, os) = (&mut out.x[..len], &mut out.y[..len], &mut out.o[..len]);
             let mut k = start;
             for e in 0..=edges {
-                let u = p.unit.dirs[k];
-                let lab = if e == edges { ARTIFICIAL } else { owner };
-                out.push(ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1], lab);
+                (xs[e], ys[e]) = vertex(&dirs[k]);
+                os[e] = owner;
                 k += 1;
                 if k == n {
                     k = 0;
                 }
             }
-            out.push(ox, oy, ARTIFICIAL);
+            os[edges] = ARTIFICIAL;
+            (xs[edges + 1], ys[edges + 1], os[edges + 1]) = (ox, oy, ARTIFICIAL);
+            out.len = len;
         }
     }
 }
@@ -222,6 +259,19 @@ fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &
 /// Exact overlap A ∩ B of two regular polygons: area, centroid (world coordinates) and tangent
 /// (n = (t_y, −t_x) from A into B). `None` if they do not overlap.
 pub fn polygon_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) -> Option<Overlap> {
+    polygon_overlap_hinted(a, b, s, false)
+}
+
+/// [`polygon_overlap`] for a pair expected to overlap (`likely_overlap`, e.g. in contact at the
+/// previous step): the facing-edge separation test ([`super::separation`]), which only pays
+/// for pairs that turn out to be apart, is skipped. The result is the same either way (the
+/// test only rejects pairs that the clipping finds apart), only the cost differs.
+pub fn polygon_overlap_hinted(
+    a: &PolygonRef<'_>,
+    b: &PolygonRef<'_>,
+    s: &mut Scratch,
+    likely_overlap: bool,
+) -> Option<Overlap> {
     let dx = b.c[0] - a.c[0];
     let dy = b.c[1] - a.c[1];
     let d2 = dx * dx + dy * dy;
@@ -236,17 +286,21 @@ pub fn polygon_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) 
     if fa.support + fb.support <= d {
         return None;
     }
+    // separating axes along the facing edges (no false rejections, see `separation`)
+    if !likely_overlap && fa.has_edge && fb.has_edge && facing_edges_separate(a, &fa, b, &fb) {
+        return None;
+    }
     let [w0, w1] = &mut s.work;
     build_fan(a, &fa, a.c, OWNER_A, w0);
     build_fan(b, &fb, a.c, OWNER_B, &mut s.clip);
-    let clip = &s.clip;
-    let m = clip.len;
+    let m = s.clip.len;
+    let (cx, cy, co) = (&s.clip.x[..m], &s.clip.y[..m], &s.clip.o[..m]);
     let (mut cur, mut nxt) = (w0, w1);
     for k in 0..m {
         let k1 = if k + 1 == m { 0 } else { k + 1 };
-        let pa = [clip.x[k], clip.y[k]];
-        let pb = [clip.x[k1], clip.y[k1]];
-        if clip_by_line(cur, pa, pb, clip.o[k], nxt) {
+        let pa = [cx[k], cy[k]];
+        let pb = [cx[k1], cy[k1]];
+        if clip_by_line(cur, pa, pb, co[k], nxt) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {
                 return None;

@@ -41,6 +41,16 @@ impl World {
     /// [`super::StabilityLimits::max_step_fraction`] of its radius per step) it returns
     /// [`SimError::Unstable`] naming the grains and the time; the state is then not usable.
     pub fn step(&mut self) -> Result<(), SimError> {
+        // Enter the pool once per step: the three parallel loops below then start from a
+        // worker thread (rayon runs `install` directly there), instead of each handing the work
+        // to the pool and putting the calling thread to sleep until it is done.
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| self.step_in_pool()),
+            None => self.step_in_pool(),
+        }
+    }
+
+    fn step_in_pool(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         self.walls.advance(dt, &self.servo);
         let (max_disp2, bad) = self.kick_drift();
@@ -206,16 +216,15 @@ impl World {
                 let gi = base + k;
                 let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
                 for &e in &adj[adj_start[gi] as usize..adj_start[gi + 1] as usize] {
+                    // role 0 (grain i): −F and τ_i; role 1 (grain j): +F and τ_j. Selected
+                    // arithmetically, not by a branch (the roles alternate unpredictably);
+                    // x + (−1)·y is exactly x − y, so the sums are unchanged to the bit.
                     let p = &results[(e >> 1) as usize];
-                    if e & 1 == 0 {
-                        fx -= p[0];
-                        fy -= p[1];
-                        tq += p[2];
-                    } else {
-                        fx += p[0];
-                        fy += p[1];
-                        tq += p[3];
-                    }
+                    let role = (e & 1) as usize;
+                    let sign = [-1.0, 1.0][role];
+                    fx += sign * p[0];
+                    fy += sign * p[1];
+                    tq += p[2 + role];
                 }
                 let pos = pos_c[gi];
                 let r = radius_c[gi];
