@@ -34,6 +34,7 @@ pub mod ellipse;
 pub mod orientation;
 pub mod frame_columns;
 pub mod frame_analysis;
+pub mod table_pages;
 pub mod tables;
 pub mod summary;
 pub mod scene;

@@ -2,7 +2,9 @@
 //!
 //! Per-row physical values (cells and grains) are Float32 — the recorded positions and forces are
 //! f32 — while `time`, `strain` and all of frames.parquet are Float64. Compression lz4, no
-//! column statistics (both for write speed). Three tables, one row group per flushed batch, shared by all runs of one `cells analyze`
+//! column statistics (both for write speed); the cells and grains rows of each frame are encoded
+//! into Parquet pages on the worker that analysed it ([`crate::table_pages`]: encodings and codec
+//! explained there). Three tables, one row group per flushed batch, shared by all runs of one `cells analyze`
 //! call (each run flushes whole batches under a lock; rows of different runs may interleave by
 //! batch; sort by `run, frame` when order matters). Units SI; angles in degrees; stresses 2D
 //! [N/m], compression positive. Run-constant columns: `run` (file stem), `sides` (N), `friction`
@@ -42,7 +44,10 @@ use std::sync::Mutex;
 
 use polars::prelude::*;
 
+use polars_parquet::write::CompressedPage;
+
 use crate::frame_analysis::{CellColumns, FrameResult, GrainColumns, K_BINS, K_MAX};
+use crate::table_pages::{self, TablePages};
 use crate::{Error, Result};
 
 /// Run-constant metadata written with every row.
@@ -109,26 +114,95 @@ fn owned<T: PolarsNumericType>(name: &str, v: Vec<T::Native>) -> Column {
     ChunkedArray::<T>::from_vec(name.into(), v).into_series().into()
 }
 
-/// Buffered rows of one run, flushed as DataFrames (values converted to their stored types on
-/// push, moved into the DataFrame without a copy on flush).
+fn f32_col(name: &str, v: &[f64]) -> Column {
+    owned::<Float32Type>(name, v.iter().map(|&x| x as f32).collect())
+}
+
+/// One frame's rows of cells.parquet (values converted to their stored types).
+pub fn cells_df(meta: &RunMeta, r: &FrameResult) -> Result<DataFrame> {
+    let (row, c) = (&r.row, &r.cells);
+    let h = c.len();
+    let mut cols = meta_cols(meta, h);
+    cols.push(owned::<UInt64Type>("frame", vec![row.frame; h]));
+    cols.push(owned::<Float64Type>("time", vec![row.time; h]));
+    cols.push(owned::<Float64Type>("strain", vec![row.strain; h]));
+    cols.push(owned::<UInt32Type>("k", c.k.clone()));
+    for (name, get) in CELL_F32.iter() {
+        cols.push(f32_col(name, get(c)));
+    }
+    cols.push(owned::<UInt32Type>("flags", c.flags.iter().map(|&f| f as u32).collect()));
+    DataFrame::new(h, cols).map_err(perr("cells"))
+}
+
+/// One frame's rows of grains.parquet.
+pub fn grains_df(meta: &RunMeta, r: &FrameResult) -> Result<DataFrame> {
+    let (row, g) = (&r.row, &r.grains);
+    let h = g.id.len();
+    let mut cols = meta_cols(meta, h);
+    cols.push(owned::<UInt64Type>("frame", vec![row.frame; h]));
+    cols.push(owned::<Float64Type>("time", vec![row.time; h]));
+    cols.push(owned::<Float64Type>("strain", vec![row.strain; h]));
+    cols.push(owned::<UInt32Type>("id", g.id.clone()));
+    cols.push(Column::new("rattler".into(), g.rattler.as_slice()));
+    cols.push(owned::<UInt32Type>("contacts", g.contacts.clone()));
+    cols.push(Column::new("touches_outer".into(), g.touches_outer.as_slice()));
+    for (name, get) in GRAIN_F32.iter() {
+        cols.push(f32_col(name, get(g)));
+    }
+    DataFrame::new(h, cols).map_err(perr("grains"))
+}
+
+/// One frame's rows of cells.parquet and grains.parquet as Parquet pages (see
+/// [`crate::table_pages`]); built on the analysis worker that analysed the frame.
+pub struct FramePages {
+    pub cells: TablePages,
+    pub grains: Option<TablePages>,
+}
+
+impl FramePages {
+    /// Encode one frame's rows (`with_grains`: also grains.parquet).
+    pub fn encode(meta: &RunMeta, r: &FrameResult, with_grains: bool) -> Result<FramePages> {
+        let cells = table_pages::encode(&cells_df(meta, r)?).map_err(perr("cells"))?;
+        let grains = if with_grains { Some(table_pages::encode(&grains_df(meta, r)?).map_err(perr("grains"))?) } else { None };
+        Ok(FramePages { cells, grains })
+    }
+}
+
+/// Row groups in the making: pages of several frames, column by column.
+#[derive(Default)]
+struct PendingPages {
+    schema: Option<SchemaRef>,
+    rows: usize,
+    columns: Vec<Vec<CompressedPage>>,
+}
+
+impl PendingPages {
+    fn push(&mut self, p: TablePages) {
+        if self.schema.is_none() {
+            self.schema = Some(p.schema.clone());
+        }
+        if p.rows == 0 {
+            return;
+        }
+        if self.columns.is_empty() {
+            self.columns = p.columns;
+        } else {
+            for (dst, src) in self.columns.iter_mut().zip(p.columns) {
+                dst.extend(src);
+            }
+        }
+        self.rows += p.rows;
+    }
+}
+
+/// Buffered rows of one run: frame rows, and the encoded pages of cells and grains, flushed as
+/// one row group per table.
 #[derive(Default)]
 pub struct RunBuffers {
     pub meta: RunMeta,
     frames: Vec<crate::frame_analysis::FrameRow>,
-    cell_frame: Vec<u64>,
-    cell_time: Vec<f64>,
-    cell_strain: Vec<f64>,
-    cell_k: Vec<u32>,
-    cell_flags: Vec<u32>,
-    cell_f32: Vec<Vec<f32>>,
-    grain_frame: Vec<u64>,
-    grain_time: Vec<f64>,
-    grain_strain: Vec<f64>,
-    grain_id: Vec<u32>,
-    grain_rattler: Vec<bool>,
-    grain_contacts: Vec<u32>,
-    grain_outer: Vec<bool>,
-    grain_f32: Vec<Vec<f32>>,
+    cells: PendingPages,
+    grains: PendingPages,
     /// Write grains.parquet rows.
     pub with_grains: bool,
 }
@@ -136,80 +210,23 @@ pub struct RunBuffers {
 impl RunBuffers {
     /// New buffers for a run.
     pub fn new(meta: RunMeta, with_grains: bool) -> Self {
-        RunBuffers {
-            meta,
-            with_grains,
-            cell_f32: vec![Vec::new(); CELL_F32.len()],
-            grain_f32: vec![Vec::new(); GRAIN_F32.len()],
-            ..Default::default()
-        }
+        RunBuffers { meta, with_grains, ..Default::default() }
     }
 
     /// Rows buffered (cells + grains + frames).
     pub fn rows(&self) -> usize {
-        self.cell_k.len() + self.grain_id.len() + self.frames.len()
+        self.cells.rows + self.grains.rows + self.frames.len()
     }
 
-    /// Append one frame's results.
-    pub fn push(&mut self, r: &FrameResult) {
-        let row = &r.row;
-        let c = &r.cells;
-        let nc = c.len();
-        self.cell_frame.extend(std::iter::repeat_n(row.frame, nc));
-        self.cell_time.extend(std::iter::repeat_n(row.time, nc));
-        self.cell_strain.extend(std::iter::repeat_n(row.strain, nc));
-        self.cell_k.extend_from_slice(&c.k);
-        self.cell_flags.extend(c.flags.iter().map(|&f| f as u32));
-        for (dst, (_, get)) in self.cell_f32.iter_mut().zip(CELL_F32.iter()) {
-            dst.extend(get(c).iter().map(|&x| x as f32));
-        }
+    /// Append one frame's results and its encoded pages.
+    pub fn push(&mut self, r: &FrameResult, pages: FramePages) {
+        self.cells.push(pages.cells);
         if self.with_grains {
-            let g = &r.grains;
-            let ng = g.id.len();
-            self.grain_frame.extend(std::iter::repeat_n(row.frame, ng));
-            self.grain_time.extend(std::iter::repeat_n(row.time, ng));
-            self.grain_strain.extend(std::iter::repeat_n(row.strain, ng));
-            self.grain_id.extend_from_slice(&g.id);
-            self.grain_rattler.extend_from_slice(&g.rattler);
-            self.grain_contacts.extend_from_slice(&g.contacts);
-            self.grain_outer.extend_from_slice(&g.touches_outer);
-            for (dst, (_, get)) in self.grain_f32.iter_mut().zip(GRAIN_F32.iter()) {
-                dst.extend(get(g).iter().map(|&x| x as f32));
+            if let Some(g) = pages.grains {
+                self.grains.push(g);
             }
         }
-        self.frames.push(row.clone());
-    }
-
-    /// The buffered cells as a DataFrame (and clear them).
-    pub fn take_cells(&mut self) -> Result<DataFrame> {
-        let h = self.cell_k.len();
-        let mut cols = meta_cols(&self.meta, h);
-        cols.push(owned::<UInt64Type>("frame", std::mem::take(&mut self.cell_frame)));
-        cols.push(owned::<Float64Type>("time", std::mem::take(&mut self.cell_time)));
-        cols.push(owned::<Float64Type>("strain", std::mem::take(&mut self.cell_strain)));
-        cols.push(owned::<UInt32Type>("k", std::mem::take(&mut self.cell_k)));
-        for (v, (name, _)) in self.cell_f32.iter_mut().zip(CELL_F32.iter()) {
-            cols.push(owned::<Float32Type>(name, std::mem::take(v)));
-        }
-        cols.push(owned::<UInt32Type>("flags", std::mem::take(&mut self.cell_flags)));
-        DataFrame::new(h, cols).map_err(perr("cells"))
-    }
-
-    /// The buffered grains as a DataFrame (and clear them).
-    pub fn take_grains(&mut self) -> Result<DataFrame> {
-        let h = self.grain_id.len();
-        let mut cols = meta_cols(&self.meta, h);
-        cols.push(owned::<UInt64Type>("frame", std::mem::take(&mut self.grain_frame)));
-        cols.push(owned::<Float64Type>("time", std::mem::take(&mut self.grain_time)));
-        cols.push(owned::<Float64Type>("strain", std::mem::take(&mut self.grain_strain)));
-        cols.push(owned::<UInt32Type>("id", std::mem::take(&mut self.grain_id)));
-        cols.push(Column::new("rattler".into(), std::mem::take(&mut self.grain_rattler)));
-        cols.push(owned::<UInt32Type>("contacts", std::mem::take(&mut self.grain_contacts)));
-        cols.push(Column::new("touches_outer".into(), std::mem::take(&mut self.grain_outer)));
-        for (v, (name, _)) in self.grain_f32.iter_mut().zip(GRAIN_F32.iter()) {
-            cols.push(owned::<Float32Type>(name, std::mem::take(v)));
-        }
-        DataFrame::new(h, cols).map_err(perr("grains"))
+        self.frames.push(r.row.clone());
     }
 
     /// The buffered frame rows as a DataFrame (and clear them).
@@ -297,19 +314,38 @@ impl ParquetSink {
     pub fn write(&self, df: &DataFrame) -> Result<()> {
         let mut guard = self.writer.lock().expect("parquet writer poisoned");
         if guard.is_none() {
-            let file = File::create(&self.path).map_err(|source| Error::Io { path: self.path.clone(), source })?;
-            let w = ParquetWriter::new(file)
-                .with_compression(ParquetCompression::Lz4Raw)
-                .with_statistics(StatisticsOptions::empty())
-                .set_parallel(false)
-                .batched(df.schema())
-                .map_err(perr(self.table))?;
-            *guard = Some(w);
+            *guard = Some(self.create(df.schema())?);
         }
         if df.height() > 0 {
             guard.as_mut().unwrap().write_batch(df).map_err(perr(self.table))?;
         }
         Ok(())
+    }
+
+    /// Write buffered pages as one row group (none if they hold no row; the file is still
+    /// created with the schema, as [`ParquetSink::write`] does for an empty batch).
+    fn write_pages(&self, p: &mut PendingPages) -> Result<()> {
+        let Some(schema) = p.schema.clone() else { return Ok(()) };
+        let mut guard = self.writer.lock().expect("parquet writer poisoned");
+        if guard.is_none() {
+            *guard = Some(self.create(&schema)?);
+        }
+        if p.rows > 0 {
+            guard.as_mut().unwrap().write_row_group(p.rows as u64, &p.columns).map_err(perr(self.table))?;
+        }
+        p.rows = 0;
+        p.columns.clear();
+        Ok(())
+    }
+
+    fn create(&self, schema: &Schema) -> Result<polars::io::parquet::write::BatchedWriter<File>> {
+        let file = File::create(&self.path).map_err(|source| Error::Io { path: self.path.clone(), source })?;
+        ParquetWriter::new(file)
+            .with_compression(ParquetCompression::Lz4Raw)
+            .with_statistics(StatisticsOptions::empty())
+            .set_parallel(false)
+            .batched(schema)
+            .map_err(perr(self.table))
     }
 
     /// Finish the file (footer). A sink that never saw a batch writes nothing.
@@ -337,9 +373,9 @@ impl Sinks {
     /// Flush a run's buffers.
     pub fn flush(&self, b: &mut RunBuffers) -> Result<()> {
         if !b.frames.is_empty() {
-            self.cells.write(&b.take_cells()?)?;
+            self.cells.write_pages(&mut b.cells)?;
             if b.with_grains {
-                self.grains.write(&b.take_grains()?)?;
+                self.grains.write_pages(&mut b.grains)?;
             }
             self.frames.write(&b.take_frames()?)?;
         }

@@ -22,7 +22,7 @@ use rayon::prelude::*;
 use crate::cli::AnalyzeArgs;
 use crate::frame_analysis::{analyze_frame, FrameResult, Options, StageTimes};
 use crate::summary::{RunSummary, SummaryAcc};
-use crate::tables::{RunBuffers, RunMeta, Sinks};
+use crate::tables::{FramePages, RunBuffers, RunMeta, Sinks};
 
 /// Rows buffered per run before a flush.
 const FLUSH_ROWS: usize = 256 * 1024;
@@ -71,7 +71,8 @@ struct Written {
     times: StageTimes,
 }
 
-type Batch = Vec<(crate::Result<FrameResult>, StageTimes, u64, usize)>;
+/// Analysed frames: the result and its encoded table pages, stage times, frame index, contacts.
+type Batch = Vec<(crate::Result<(FrameResult, FramePages)>, StageTimes, u64, usize)>;
 
 /// Analyse one recording into the shared sinks. `on_frame` is called per analysed frame.
 ///
@@ -150,12 +151,12 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                 for (r, t, index, nc) in results {
                     w.times.add(&t);
                     match r {
-                        Ok(r) => {
+                        Ok((r, pages)) => {
                             w.analysed += 1;
                             w.contacts += nc as u64;
                             w.warnings.extend(r.warnings.iter().map(|m| format!("{}: {m}", path.display())));
                             w.acc.push(&r);
-                            buffers.push(&r);
+                            buffers.push(&r, pages);
                             if let Some(sc) = scene.as_mut() {
                                 sc.write_scene(r.row.time, &crate::scene::cell_scene(&r))?;
                             }
@@ -193,7 +194,12 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                 .par_iter()
                 .map(|f| {
                     let mut t = StageTimes::default();
-                    let r = analyze_frame(f, &cfg.options, &mut t);
+                    let r = analyze_frame(f, &cfg.options, &mut t).and_then(|r| {
+                        let t0 = Instant::now();
+                        let pages = FramePages::encode(&meta, &r, cfg.with_grains)?;
+                        t.tables += t0.elapsed().as_nanos() as u64;
+                        Ok((r, pages))
+                    });
                     on_frame();
                     (r, t, f.index(), f.contact_count())
                 })

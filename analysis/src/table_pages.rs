@@ -1,0 +1,83 @@
+//! Parquet pages of one frame's rows, encoded where the frame was analysed.
+//!
+//! `cells.parquet` and `grains.parquet` carry about 80 bytes per contact. Handing DataFrames to a
+//! single table thread made it the bottleneck of `cells analyze` (half the CPU time, one core):
+//! polars' `BatchedWriter` tries dictionary encoding on every column and, for floats, first
+//! estimates the column's cardinality (HyperLogLog) — only to fall back to plain encoding for
+//! physical values, which are all distinct. Here each analysis worker encodes its own frame's
+//! columns into compressed Parquet data pages ([`TablePages`], one page per column per frame,
+//! through polars' own page encoder), and the table thread only appends whole row groups of such
+//! pages to the file ([`crate::tables::ParquetSink::write_pages`]).
+//!
+//! **Encoding.** DELTA_BINARY_PACKED for the integer columns (`frame`, `k`, `flags`, `id`,
+//! `contacts`, `sides`, `seed`: constant, consecutive or small, a few bits per value), PLAIN for
+//! the others: the physical columns are f32 values that neither dictionary nor RLE would shrink,
+//! and the remaining run-constant columns (`run`, `friction`, and per frame `time`, `strain`)
+//! are runs of one repeated value that the page compression reduces to a few bytes. Both are
+//! standard Parquet encodings (polars and pyarrow read them).
+//!
+//! **Compression** ([`COMPRESSION`]): LZ4_RAW, the codec `cells analyze` always wrote. It is the
+//! fastest standard Parquet codec (compressing and reading), it shrinks the repeated columns by
+//! ~100×, and on the f32 columns, where no fast codec gains much, it gives up early instead of
+//! spending time; zstd level 1 gains a few % on the f32 columns for several times the CPU time.
+//! The files are standard Parquet (format version 1 pages) that polars and pyarrow read.
+
+use polars::prelude::*;
+use polars_parquet::write::{
+    array_to_columns, compress, to_parquet_schema, CompressedPage, CompressionOptions, Encoding, StatisticsOptions, Version,
+    WriteOptions,
+};
+
+/// Page compression of `cells.parquet` and `grains.parquet` (see the module docs).
+pub const COMPRESSION: CompressionOptions = CompressionOptions::Lz4Raw;
+
+/// One frame's rows of one table as compressed Parquet data pages.
+pub struct TablePages {
+    /// Schema of the rows (the same for every frame of a table).
+    pub schema: SchemaRef,
+    /// Number of rows.
+    pub rows: usize,
+    /// Pages per column, in schema order (empty when `rows` is 0).
+    pub columns: Vec<Vec<CompressedPage>>,
+}
+
+/// Encode the rows of `df` (single chunk per column) into compressed PLAIN pages.
+pub fn encode(df: &DataFrame) -> PolarsResult<TablePages> {
+    let schema = df.schema().clone();
+    let rows = df.height();
+    let mut columns = Vec::new();
+    if rows > 0 {
+        let parquet = to_parquet_schema(&schema.to_arrow(CompatLevel::newest()))?;
+        let options = WriteOptions {
+            statistics: StatisticsOptions::empty(),
+            version: Version::V1,
+            compression: COMPRESSION,
+            data_page_size: None,
+        };
+        columns.reserve(df.width());
+        for batch in df.iter_chunks(CompatLevel::newest(), false) {
+            for (array, type_) in batch.columns().iter().zip(parquet.fields()) {
+                let encoding = if schema_dtype_is_integer(&array) { Encoding::DeltaBinaryPacked } else { Encoding::Plain };
+                for pages in array_to_columns(array, type_.clone(), options, &[encoding])? {
+                    let mut col = Vec::with_capacity(1);
+                    for page in pages {
+                        col.push(compress(page?, Vec::new(), COMPRESSION)?);
+                    }
+                    columns.push(col);
+                }
+            }
+        }
+        if columns.len() != df.width() {
+            polars_bail!(ComputeError: "frame table: {} chunk(s) for {} column(s)", columns.len(), df.width());
+        }
+    }
+    Ok(TablePages { schema, rows, columns })
+}
+
+fn schema_dtype_is_integer(array: &ArrayRef) -> bool {
+    use polars::prelude::ArrowDataType as A;
+    matches!(
+        array.dtype(),
+        A::Int8 | A::Int16 | A::Int32 | A::Int64 | A::UInt8 | A::UInt16 | A::UInt32 | A::UInt64
+    )
+}
