@@ -5,10 +5,9 @@
 //! ([`CellColumns`], interior cells only) and the per-grain columns ([`GrainColumns`]).
 //! [`StageTimes`] accumulates the time per stage (for `cells bench`).
 
-use std::time::Instant;
-
 use quadron::model::Frame;
 
+use crate::cpu_clock::CpuClock;
 use crate::cells::{Faces, FaceKind, INCOMPLETE_AREA, NON_SIMPLE, TENSILE};
 use crate::ellipse;
 use crate::load::FrameView;
@@ -21,27 +20,20 @@ use crate::Result;
 
 pub use crate::frame_columns::*;
 
-#[inline]
-fn lap(t: &mut Instant) -> u64 {
-    let now = Instant::now();
-    let d = now.duration_since(*t).as_nanos() as u64;
-    *t = now;
-    d
-}
 
 /// Analyse one frame.
 pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> Result<FrameResult> {
-    let mut t = Instant::now();
+    let mut t = CpuClock::start();
     let v = FrameView::new(frame)?;
     let n = v.n;
     let rat = find_rattlers(n, &v.ci, &v.cj, opts.rattlers);
-    times.rattlers += lap(&mut t);
+    times.rattlers += t.lap();
     let net = Network::build(&v, &rat.active_contact);
-    times.network += lap(&mut t);
+    times.network += t.lap();
     let faces = Faces::trace(&net);
-    times.cells += lap(&mut t);
+    times.cells += t.lap();
     let q = quadrons(&net, &faces, (v.x, v.y), opts.grain_point, opts.centroid);
-    times.quadrons += lap(&mut t);
+    times.quadrons += t.lap();
 
     // grain stresses
     let m = grain_moments(&v, &rat.active_contact);
@@ -112,7 +104,7 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
         cells.voff.push(cells.vx.len() as u32);
         stress_rows.push((w, s));
     }
-    times.stress += lap(&mut t);
+    times.stress += t.lap();
     for (c, &(w, s)) in stress_rows.iter().enumerate() {
         let pr = principal(s);
         vx.clear();
@@ -145,7 +137,7 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
         cells.tau.push(o.tau);
         cells.tau_over_p.push(o.tau_over_p);
     }
-    times.ellipse += lap(&mut t);
+    times.ellipse += t.lap();
 
     // frame row
     let euler = faces.euler(&net);

@@ -24,6 +24,7 @@
 //! Sign convention throughout: **compression positive**. Angles in outputs are in degrees.
 
 pub mod error;
+pub mod cpu_clock;
 pub mod load;
 pub mod rattlers;
 pub mod network;

@@ -39,6 +39,7 @@
 //! **summary.json** — per run: see [`crate::summary`].
 
 use std::fs::File;
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -296,7 +297,7 @@ impl RunBuffers {
 pub struct ParquetSink {
     path: PathBuf,
     table: &'static str,
-    writer: Mutex<Option<polars::io::parquet::write::BatchedWriter<File>>>,
+    writer: Mutex<Option<polars::io::parquet::write::BatchedWriter<BufWriter<File>>>>,
 }
 
 impl ParquetSink {
@@ -338,9 +339,11 @@ impl ParquetSink {
         Ok(())
     }
 
-    fn create(&self, schema: &Schema) -> Result<polars::io::parquet::write::BatchedWriter<File>> {
+    fn create(&self, schema: &Schema) -> Result<polars::io::parquet::write::BatchedWriter<BufWriter<File>>> {
         let file = File::create(&self.path).map_err(|source| Error::Io { path: self.path.clone(), source })?;
-        ParquetWriter::new(file)
+        // Buffered: the writer emits each page header field by field (a write() each).
+        // The footer write flushes the buffer and reports its errors.
+        ParquetWriter::new(BufWriter::with_capacity(1 << 20, file))
             .with_compression(ParquetCompression::Lz4Raw)
             .with_statistics(StatisticsOptions::empty())
             .set_parallel(false)

@@ -10,7 +10,6 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -20,6 +19,7 @@ use quadron::record::{RecordWriter, WriteOptions};
 use rayon::prelude::*;
 
 use crate::cli::AnalyzeArgs;
+use crate::cpu_clock::CpuClock;
 use crate::frame_analysis::{analyze_frame, FrameResult, Options, StageTimes};
 use crate::summary::{RunSummary, SummaryAcc};
 use crate::tables::{FramePages, RunBuffers, RunMeta, Sinks};
@@ -112,11 +112,11 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
         let decoder = s.spawn(move || {
             let mut seen = 0u64;
             let mut stop = None;
-            let mut t = Instant::now();
+            let mut t = CpuClock::start();
             let mut decode_ns = 0u64;
             loop {
                 let next = frames.next();
-                decode_ns += t.elapsed().as_nanos() as u64;
+                decode_ns += t.lap();
                 match next {
                     None => break,
                     Some(Ok(f)) => {
@@ -131,7 +131,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                         break;
                     }
                 }
-                t = Instant::now();
+                t.lap(); // the send (blocking when the workers are behind) is not decoding
             }
             drop(ftx);
             let mut damage: Vec<String> = frames.damage().iter().map(|d| d.to_string()).collect();
@@ -147,7 +147,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
             let mut w = Written { acc: SummaryAcc::new(meta_w, cfg.window, cfg.options), warnings: Vec::new(), analysed: 0, contacts: 0, times: StageTimes::default() };
             let mut scene = scene;
             for results in rrx {
-                let t1 = Instant::now();
+                let mut t1 = CpuClock::start();
                 for (r, t, index, nc) in results {
                     w.times.add(&t);
                     match r {
@@ -167,14 +167,14 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                 if buffers.rows() >= FLUSH_ROWS {
                     sinks.flush(&mut buffers)?;
                 }
-                w.times.tables += t1.elapsed().as_nanos() as u64;
+                w.times.tables += t1.lap();
             }
-            let t1 = Instant::now();
+            let mut t1 = CpuClock::start();
             sinks.flush(&mut buffers)?;
             if let Some(sc) = scene {
                 sc.finish().context("cannot finish the scene file")?;
             }
-            w.times.tables += t1.elapsed().as_nanos() as u64;
+            w.times.tables += t1.lap();
             Ok(w)
         });
         let mut pending: Vec<Frame> = Vec::with_capacity(batch);
@@ -195,9 +195,9 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                 .map(|f| {
                     let mut t = StageTimes::default();
                     let r = analyze_frame(f, &cfg.options, &mut t).and_then(|r| {
-                        let t0 = Instant::now();
+                        let mut t0 = CpuClock::start();
                         let pages = FramePages::encode(&meta, &r, cfg.with_grains)?;
-                        t.tables += t0.elapsed().as_nanos() as u64;
+                        t.tables += t0.lap();
                         Ok((r, pages))
                     });
                     on_frame();

@@ -5,7 +5,8 @@
 //! It builds a few distinct packings ([`crate::bench::jittered_lattice`], or discs from
 //! `--packing FILE`), writes `--frames` frames of them to an MCAP through the root crate's
 //! `RecordWriter` (zstd, as `sim` records; not timed), then times `cells analyze` on that file
-//! (wall clock, all worker threads). Stage times are CPU time summed over threads.
+//! (wall clock, all worker threads). Stage times are CPU time summed over threads (thread CPU
+//! clocks, [`crate::cpu_clock`]).
 
 use std::time::Instant;
 
