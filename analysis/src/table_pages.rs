@@ -16,11 +16,15 @@
 //! are runs of one repeated value that the page compression reduces to a few bytes. Both are
 //! standard Parquet encodings (polars and pyarrow read them).
 //!
-//! **Compression** ([`COMPRESSION`]): LZ4_RAW, the codec `cells analyze` always wrote. It is the
-//! fastest standard Parquet codec (compressing and reading), it shrinks the repeated columns by
-//! ~100×, and on the f32 columns, where no fast codec gains much, it gives up early instead of
-//! spending time; zstd level 1 gains a few % on the f32 columns for several times the CPU time.
-//! The files are standard Parquet (format version 1 pages) that polars and pyarrow read.
+//! **Compression** ([`COMPRESSION`]): LZ4_RAW, the codec `cells analyze` always wrote, the
+//! fastest standard Parquet codec (compressing and reading). It shrinks the run-constant columns
+//! ~100× and the columns that hold runs of NaN (the ellipse and orientation columns, NaN for
+//! k = 3 cells and failed fits) about 2×. The columns of dense physical f32 values (positions,
+//! areas, stresses) are stored uncompressed: LZ4 gains nothing on them (on the 400-frame bench
+//! file it made them 0.4 % *larger*) and costed ~5 % of the CPU time; zstd (default level)
+//! shrank cells.parquet by 15 % for 1.6× the CPU time of the whole analysis. Parquet allows a
+//! codec per column chunk, and the files are standard Parquet (format version 1 pages) that
+//! polars and pyarrow read.
 
 use polars::prelude::*;
 use polars_parquet::write::{
@@ -41,8 +45,9 @@ pub struct TablePages {
     pub columns: Vec<Vec<CompressedPage>>,
 }
 
-/// Encode the rows of `df` (single chunk per column) into compressed PLAIN pages.
-pub fn encode(df: &DataFrame) -> PolarsResult<TablePages> {
+/// Encode the rows of `df` (single chunk per column) into pages, compressed with
+/// [`COMPRESSION`] except the columns named in `raw` (stored uncompressed).
+pub fn encode(df: &DataFrame, raw: &[&str]) -> PolarsResult<TablePages> {
     let schema = df.schema().clone();
     let rows = df.height();
     let mut columns = Vec::new();
@@ -58,10 +63,11 @@ pub fn encode(df: &DataFrame) -> PolarsResult<TablePages> {
         for batch in df.iter_chunks(CompatLevel::newest(), false) {
             for (array, type_) in batch.columns().iter().zip(parquet.fields()) {
                 let encoding = if schema_dtype_is_integer(&array) { Encoding::DeltaBinaryPacked } else { Encoding::Plain };
+                let codec = if raw.contains(&type_.get_field_info().name.as_str()) { CompressionOptions::Uncompressed } else { COMPRESSION };
                 for pages in array_to_columns(array, type_.clone(), options, &[encoding])? {
                     let mut col = Vec::with_capacity(1);
                     for page in pages {
-                        col.push(compress(page?, Vec::new(), COMPRESSION)?);
+                        col.push(compress(page?, Vec::new(), codec)?);
                     }
                     columns.push(col);
                 }

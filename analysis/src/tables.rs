@@ -1,10 +1,10 @@
 //! Step 10 — columns → Polars DataFrames → Parquet, and `summary.json`.
 //!
 //! Per-row physical values (cells and grains) are Float32 — the recorded positions and forces are
-//! f32 — while `time`, `strain` and all of frames.parquet are Float64. Compression lz4, no
-//! column statistics (both for write speed); the cells and grains rows of each frame are encoded
-//! into Parquet pages on the worker that analysed it ([`crate::table_pages`]: encodings and codec
-//! explained there). Three tables, one row group per flushed batch, shared by all runs of one `cells analyze`
+//! f32 — while `time`, `strain` and all of frames.parquet are Float64. Compression lz4 (dense f32
+//! columns uncompressed), no column statistics (both for write speed); the cells and grains rows
+//! of each frame are encoded into Parquet pages on the worker that analysed it
+//! ([`crate::table_pages`]: encodings and codecs explained there). Three tables, one row group per flushed batch, shared by all runs of one `cells analyze`
 //! call (each run flushes whole batches under a lock; rows of different runs may interleave by
 //! batch; sort by `run, frame` when order matters). Units SI; angles in degrees; stresses 2D
 //! [N/m], compression positive. Run-constant columns: `run` (file stem), `sides` (N), `friction`
@@ -107,6 +107,12 @@ const CELL_F32: [(&str, fn(&CellColumns) -> &Vec<f64>); 17] = [
     ("tau_over_p", |c| &c.tau_over_p),
 ];
 
+/// Columns of dense physical values, stored uncompressed (see [`crate::table_pages`]); the
+/// other f32 columns (alpha, theta_c, dtheta, tau, tau_over_p) are NaN where a cell has no
+/// ellipse and compress well.
+const CELL_RAW: [&str; 12] = ["area", "cx", "cy", "sxx", "sxy", "syy", "s1", "s2", "p", "h", "ratio", "theta_s"];
+const GRAIN_RAW: [&str; 4] = ["a_p", "sxx", "sxy", "syy"];
+
 /// Float32 grain columns, in table order.
 const GRAIN_F32: [(&str, fn(&GrainColumns) -> &Vec<f64>); 4] =
     [("a_p", |g| &g.a_p), ("sxx", |g| &g.sxx), ("sxy", |g| &g.sxy), ("syy", |g| &g.syy)];
@@ -163,8 +169,8 @@ pub struct FramePages {
 impl FramePages {
     /// Encode one frame's rows (`with_grains`: also grains.parquet).
     pub fn encode(meta: &RunMeta, r: &FrameResult, with_grains: bool) -> Result<FramePages> {
-        let cells = table_pages::encode(&cells_df(meta, r)?).map_err(perr("cells"))?;
-        let grains = if with_grains { Some(table_pages::encode(&grains_df(meta, r)?).map_err(perr("grains"))?) } else { None };
+        let cells = table_pages::encode(&cells_df(meta, r)?, &CELL_RAW).map_err(perr("cells"))?;
+        let grains = if with_grains { Some(table_pages::encode(&grains_df(meta, r)?, &GRAIN_RAW).map_err(perr("grains"))?) } else { None };
         Ok(FramePages { cells, grains })
     }
 }
@@ -311,20 +317,8 @@ impl ParquetSink {
         &self.path
     }
 
-    /// Write one batch (a row group).
-    pub fn write(&self, df: &DataFrame) -> Result<()> {
-        let mut guard = self.writer.lock().expect("parquet writer poisoned");
-        if guard.is_none() {
-            *guard = Some(self.create(df.schema())?);
-        }
-        if df.height() > 0 {
-            guard.as_mut().unwrap().write_batch(df).map_err(perr(self.table))?;
-        }
-        Ok(())
-    }
-
     /// Write buffered pages as one row group (none if they hold no row; the file is still
-    /// created with the schema, as [`ParquetSink::write`] does for an empty batch).
+    /// created with the schema).
     fn write_pages(&self, p: &mut PendingPages) -> Result<()> {
         let Some(schema) = p.schema.clone() else { return Ok(()) };
         let mut guard = self.writer.lock().expect("parquet writer poisoned");
@@ -380,7 +374,9 @@ impl Sinks {
             if b.with_grains {
                 self.grains.write_pages(&mut b.grains)?;
             }
-            self.frames.write(&b.take_frames()?)?;
+            let mut frames = PendingPages::default();
+            frames.push(table_pages::encode(&b.take_frames()?, &[]).map_err(perr("frames"))?);
+            self.frames.write_pages(&mut frames)?;
         }
         Ok(())
     }
