@@ -85,10 +85,13 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
     // parallelogram (any k = 4 cell whose contacts sit near the midpoints of its grain
     // quadrilateral, by Varignon's theorem) leave a one-parameter family of ellipses almost
     // undetermined, and the least-squares conic is then set by noise (α of 10–100).
-    let ev = sym3_eigenvalues(nm);
     // k = 4: three parameters from four points nearly interpolate, and the conic through them
-    // is as often a needle (α in the hundreds on recorded packings) as an ellipse → moments.
-    let well = k >= 5 && ev[2] > COND_MIN * ev[0];
+    // is as often a needle (α in the hundreds on recorded packings) as an ellipse → moments
+    // (and the eigenvalues, an acos and two cos, are not needed).
+    let well = k >= 5 && {
+        let ev = sym3_eigenvalues(nm);
+        ev[2] > COND_MIN * ev[0]
+    };
     let q = if well { solve_normal(nm, rhs) } else { [f64::NAN; 3] };
     let [u, v, w] = q;
     // conic matrix [[u+v, w], [w, u−v]]: eigenvalues u ± √(v² + w²)

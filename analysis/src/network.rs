@@ -129,11 +129,12 @@ impl Network {
             fill[n + next] += 1;
         }
         let mut pos = vec![0u32; 2 * m + 2 * WALLS];
-        let mut from = vec![0u32; h];
-        let mut to = vec![0u32; h];
-        let mut contact = vec![0u32; h];
-        let mut px = vec![0.0; h];
-        let mut py = vec![0.0; h];
+        // filled in half-edge order e = 0, 1, … (vertex by vertex)
+        let mut from = Vec::with_capacity(h);
+        let mut to = Vec::with_capacity(h);
+        let mut contact = Vec::with_capacity(h);
+        let mut px = Vec::with_capacity(h);
+        let mut py = Vec::with_capacity(h);
         for u in 0..nv {
             let s = &mut slots[off[u] as usize..off[u + 1] as usize];
             if s.len() <= 8 {
@@ -142,34 +143,28 @@ impl Network {
                 s.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
             }
             for (e, &(_, raw)) in (off[u]..off[u + 1]).zip(s.iter()) {
-                let e = e as usize;
-                pos[raw as usize] = e as u32;
-                from[e] = u as u32;
+                debug_assert_eq!(e as usize, from.len());
+                pos[raw as usize] = e;
+                from.push(u as u32);
                 let r = raw as usize;
                 if r < 2 * m {
                     let k = r / 2;
-                    contact[e] = k as u32;
-                    to[e] = if r % 2 == 0 { v.cj[k] } else { v.ci[k] };
-                    px[e] = v.px[k] as f64;
-                    py[e] = v.py[k] as f64;
+                    contact.push(k as u32);
+                    to.push(if r % 2 == 0 { v.cj[k] } else { v.ci[k] });
+                    px.push(v.px[k] as f64);
+                    py.push(v.py[k] as f64);
                 } else {
                     let w = (r - 2 * m) / 2;
                     let next = (w + 1) % WALLS;
-                    contact[e] = CORNER;
-                    to[e] = (n + if r % 2 == 0 { next } else { w }) as u32;
+                    contact.push(CORNER);
+                    to.push((n + if r % 2 == 0 { next } else { w }) as u32);
                     let c = corner(v.bounds, w);
-                    px[e] = c[0];
-                    py[e] = c[1];
+                    px.push(c[0]);
+                    py.push(c[1]);
                 }
             }
         }
-        let mut twin = vec![0u32; h];
-        for u in 0..nv {
-            for e in off[u] as usize..off[u + 1] as usize {
-                let raw = slots[e].1;
-                twin[e] = pos[(raw ^ 1) as usize];
-            }
-        }
+        let twin: Vec<u32> = slots.iter().map(|&(_, raw)| pos[(raw ^ 1) as usize]).collect();
         Network { n, off, from, to, contact, twin, px, py }
     }
 
@@ -219,7 +214,11 @@ impl Network {
             }
             x
         }
+        // each edge once (its twin joins the same two vertices)
         for e in 0..self.half_edges() {
+            if self.from[e] > self.to[e] {
+                continue;
+            }
             let (a, b) = (find(&mut parent, self.from[e]), find(&mut parent, self.to[e]));
             if a != b {
                 parent[a as usize] = b;
