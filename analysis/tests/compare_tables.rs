@@ -9,6 +9,9 @@
 //!     --test compare_tables -- --ignored --nocapture
 //! ```
 //!
+//! With `CELLS_CMP_SORT` set, rows are first sorted (stably) by `run, frame`, for directories
+//! holding several runs.
+//!
 //! The committed fixture is always compared against a fresh analysis of itself through two
 //! thread counts (the tables must not depend on the scheduling).
 
@@ -70,7 +73,14 @@ fn compare_dirs(a: &Path, b: &Path) {
                 continue;
             }
         }
-        let (da, db) = (read(&pa), read(&pb));
+        let (mut da, mut db) = (read(&pa), read(&pb));
+        if std::env::var_os("CELLS_CMP_SORT").is_some() {
+            // several runs per directory: rows of different runs interleave by flushed batch
+            let by = |d: &DataFrame| {
+                d.sort(["run", "frame"], SortMultipleOptions::default().with_maintain_order(true)).unwrap()
+            };
+            (da, db) = (by(&da), by(&db));
+        }
         eprintln!("{table}: {} rows x {} columns", da.height(), da.width());
         problems.extend(diff(&da, &db).into_iter().map(|m| format!("{table}: {m}")));
     }

@@ -1,9 +1,9 @@
 //! `cells analyze run.mcap [more.mcap …] --out DIR [--every K] [--window A:B] [--json]`.
 //!
-//! Runs are analysed in parallel (rayon); within a run, the reader decodes frames on the run's
-//! thread and hands batches of a few frames per worker to the pool, so memory stays bounded by a
-//! few frames per worker whatever the file size (decoding, analysis and table writing overlap:
-//! see [`analyze_file`]). Tables are flushed every ~256k rows.
+//! Runs are analysed in parallel (rayon); within a run, a decoder thread streams frames to the
+//! pool's workers, each analysing and encoding one frame at a time, and a table thread writes
+//! them in order, so memory stays bounded by a few frames per worker whatever the file size
+//! (decoding, analysis and table writing overlap: see [`analyze_file`]). Tables are flushed every ~256k rows.
 //! A truncated or corrupt file yields the frames that were readable plus a damage report (stderr
 //! and `summary.json`); a file that cannot be analysed at all (not MCAP, unknown schema version,
 //! no `/contacts`) is reported and the exit code is 1, while the other runs are still written.
@@ -34,7 +34,8 @@ pub struct RunConfig {
     pub every: u64,
     pub window: [f64; 2],
     pub with_grains: bool,
-    /// Frames per worker per batch.
+    /// Frames alive per worker (decoded, in analysis, or waiting to be written; the name is
+    /// from when frames went to the pool in batches).
     pub batch_per_worker: usize,
     /// `--scene` base path and the number of runs sharing it.
     pub scene: Option<(PathBuf, usize)>,
@@ -71,15 +72,19 @@ struct Written {
     times: StageTimes,
 }
 
-/// Analysed frames: the result and its encoded table pages, stage times, frame index, contacts.
-type Batch = Vec<(crate::Result<(FrameResult, FramePages)>, StageTimes, u64, usize)>;
+/// One analysed frame on its way to the table thread: decode order, the result and its encoded
+/// table pages, stage times, frame index, contacts.
+type Analysed = (u64, crate::Result<(FrameResult, FramePages)>, StageTimes, u64, usize);
 
 /// Analyse one recording into the shared sinks. `on_frame` is called per analysed frame.
 ///
-/// Three stages run concurrently: a decoder thread streams frames from the reader into a bounded
-/// channel (2 batches), the calling thread analyses batches of `batch_per_worker` frames per
-/// worker on the rayon pool, and a table thread appends the results to the run's buffers,
-/// flushes them to Parquet and writes the scene. Memory: at most ~5 batches of frames and results.
+/// Three stages run concurrently, without a barrier between frames: a decoder thread streams
+/// frames from the reader into a bounded channel; `workers` loops on the rayon pool each take the
+/// next decoded frame, analyse it and encode its table pages (see [`FramePages`]); a table thread
+/// puts the results back in decode order, appends them to the run's buffers, flushes them to
+/// Parquet and writes the scene. Memory: the decoder takes a token per frame and the table thread
+/// returns it once the frame is written, so at most `batch_per_worker × workers` frames (decoded,
+/// in analysis or waiting to be written in order) are alive at any time, whatever the file size.
 pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn Fn() + Sync)) -> anyhow::Result<RunOutcome> {
     let reader = RecordReader::open(path).with_context(|| format!("cannot open {}", path.display()))?;
     let run = reader.run();
@@ -105,12 +110,18 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
     };
     let mut frames = reader.frames().with_context(|| format!("{}: cannot read frames", path.display()))?;
     let workers = rayon::current_num_threads().max(1);
-    let batch = (workers * cfg.batch_per_worker).max(1);
+    let in_flight = (workers * cfg.batch_per_worker).max(2);
     let every = cfg.every;
     let (decoded, written) = std::thread::scope(|s| -> anyhow::Result<(Decoded, Written)> {
-        let (ftx, frx) = std::sync::mpsc::sync_channel::<Frame>(2 * batch);
+        let (ftx, frx) = std::sync::mpsc::sync_channel::<(u64, Frame)>(in_flight);
+        // Tokens bound the frames alive between the decoder and the written tables.
+        let (tok_tx, tok_rx) = std::sync::mpsc::sync_channel::<()>(in_flight);
+        for _ in 0..in_flight {
+            tok_tx.send(()).expect("token channel open");
+        }
         let decoder = s.spawn(move || {
             let mut seen = 0u64;
+            let mut sent = 0u64;
             let mut stop = None;
             let mut t = CpuClock::start();
             let mut decode_ns = 0u64;
@@ -122,8 +133,12 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                     Some(Ok(f)) => {
                         let keep = seen % every == 0;
                         seen += 1;
-                        if keep && ftx.send(f).is_err() {
-                            break;
+                        if keep {
+                            // waiting for a token or a free slot is not decoding
+                            if tok_rx.recv().is_err() || ftx.send((sent, f)).is_err() {
+                                break;
+                            }
+                            sent += 1;
                         }
                     }
                     Some(Err(e)) => {
@@ -131,7 +146,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                         break;
                     }
                 }
-                t.lap(); // the send (blocking when the workers are behind) is not decoding
+                t.lap();
             }
             drop(ftx);
             let mut damage: Vec<String> = frames.damage().iter().map(|d| d.to_string()).collect();
@@ -140,15 +155,21 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
             }
             Decoded { damage, stop, decode_ns }
         });
-        let (rtx, rrx) = std::sync::mpsc::sync_channel::<Batch>(2);
+        let (rtx, rrx) = std::sync::mpsc::sync_channel::<Analysed>(in_flight);
         let meta_w = meta.clone();
         let writer = s.spawn(move || -> anyhow::Result<Written> {
             let mut buffers = RunBuffers::new(meta_w.clone(), cfg.with_grains);
             let mut w = Written { acc: SummaryAcc::new(meta_w, cfg.window, cfg.options), warnings: Vec::new(), analysed: 0, contacts: 0, times: StageTimes::default() };
             let mut scene = scene;
-            for results in rrx {
-                let mut t1 = CpuClock::start();
-                for (r, t, index, nc) in results {
+            // results arrive in completion order; tables and scene are written in decode order
+            let mut waiting = std::collections::BTreeMap::new();
+            let mut next = 0u64;
+            let mut clock = CpuClock::start();
+            for item in rrx {
+                waiting.insert(item.0, item);
+                while let Some((_, r, t, index, nc)) = waiting.remove(&next) {
+                    next += 1;
+                    clock.lap();
                     w.times.add(&t);
                     match r {
                         Ok((r, pages)) => {
@@ -163,51 +184,43 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                         }
                         Err(e) => w.warnings.push(format!("{}: frame {index} skipped: {e}", path.display())),
                     }
+                    if buffers.rows() >= FLUSH_ROWS {
+                        sinks.flush(&mut buffers)?;
+                    }
+                    w.times.tables += clock.lap();
+                    let _ = tok_tx.send(()); // the decoder may have finished
                 }
-                if buffers.rows() >= FLUSH_ROWS {
-                    sinks.flush(&mut buffers)?;
-                }
-                w.times.tables += t1.lap();
             }
-            let mut t1 = CpuClock::start();
+            clock.lap();
             sinks.flush(&mut buffers)?;
             if let Some(sc) = scene {
                 sc.finish().context("cannot finish the scene file")?;
             }
-            w.times.tables += t1.lap();
+            w.times.tables += clock.lap();
             Ok(w)
         });
-        let mut pending: Vec<Frame> = Vec::with_capacity(batch);
-        loop {
-            pending.clear();
-            match frx.recv() {
-                Ok(f) => pending.push(f),
-                Err(_) => break,
-            }
-            while pending.len() < batch {
-                match frx.recv() {
-                    Ok(f) => pending.push(f),
-                    Err(_) => break,
-                }
-            }
-            let results: Batch = pending
-                .par_iter()
-                .map(|f| {
+        let frx = std::sync::Mutex::new(frx);
+        rayon::scope(|sc| {
+            for _ in 0..workers {
+                let rtx = rtx.clone();
+                let (frx, meta) = (&frx, &meta);
+                sc.spawn(move |_| loop {
+                    let next = frx.lock().expect("frame channel poisoned").recv();
+                    let Ok((seq, f)) = next else { break };
                     let mut t = StageTimes::default();
-                    let r = analyze_frame(f, &cfg.options, &mut t).and_then(|r| {
+                    let r = analyze_frame(&f, &cfg.options, &mut t).and_then(|r| {
                         let mut t0 = CpuClock::start();
-                        let pages = FramePages::encode(&meta, &r, cfg.with_grains)?;
+                        let pages = FramePages::encode(meta, &r, cfg.with_grains)?;
                         t.tables += t0.lap();
                         Ok((r, pages))
                     });
                     on_frame();
-                    (r, t, f.index(), f.contact_count())
-                })
-                .collect();
-            if rtx.send(results).is_err() {
-                break; // the table thread failed: its error is reported below
+                    if rtx.send((seq, r, t, f.index(), f.contact_count())).is_err() {
+                        break; // the table thread failed: its error is reported below
+                    }
+                });
             }
-        }
+        });
         drop(rtx);
         drop(frx);
         let decoded = decoder.join().expect("decoder thread panicked");
@@ -308,7 +321,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         every: args.every,
         window: [args.window.0, args.window.1],
         with_grains: !args.no_grains,
-        batch_per_worker: 2,
+        batch_per_worker: 4,
         scene: args.scene.clone().map(|p| (p, args.files.len())),
     };
     let progress = std::io::stderr().is_terminal();

@@ -125,7 +125,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         every: 1,
         window: [0.08, 0.16],
         with_grains: true,
-        batch_per_worker: 2,
+        batch_per_worker: 4,
         scene: None,
     };
     let out = dir.join("tables");
