@@ -184,35 +184,23 @@ impl Faces {
     /// Both sides of the ⟨k⟩ relation (module docs) over the kept grains `active`.
     pub fn k_relation(&self, net: &Network, active: &[bool]) -> KRelation {
         let n = net.n;
-        let mut parent: Vec<u32> = (0..n as u32).collect();
-        fn find(p: &mut [u32], mut x: u32) -> u32 {
-            while p[x as usize] != x {
-                let g = p[p[x as usize] as usize];
-                p[x as usize] = g;
-                x = g;
-            }
-            x
-        }
+        let grain_grain = |e: usize| !net.is_wall(net.from[e]) && !net.is_wall(net.to[e]) && net.contact[e] != CORNER;
         let mut e_gg = 0usize;
         let mut boundary = 0usize;
         for e in 0..net.half_edges() {
-            let (a, b) = (net.from[e], net.to[e]);
-            if net.is_wall(a) || net.is_wall(b) || net.contact[e] == CORNER {
+            if !grain_grain(e) {
                 continue;
             }
-            if a < b {
+            if net.from[e] < net.to[e] {
                 e_gg += 1;
-                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-                if ra != rb {
-                    parent[ra as usize] = rb;
-                }
             }
             if self.kind[self.face_of[e] as usize] != FaceKind::Interior {
                 boundary += 1;
             }
         }
         let grains = active.iter().filter(|&&a| a).count();
-        let components = (0..n).filter(|&g| active[g] && find(&mut parent, g as u32) == g as u32).count();
+        // components of the grain–grain graph over the kept grains (edges join kept grains only)
+        let components = net.count_components(|g| g < n && active[g], grain_grain);
         let (mut cells, mut sum_k) = (0usize, 0usize);
         for w in 0..self.len() {
             if self.kind[w] == FaceKind::Interior {

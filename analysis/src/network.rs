@@ -202,29 +202,38 @@ impl Network {
     }
 
     /// Number of connected components of the vertices that have at least one edge (the wall
-    /// ring is always one vertex set), by union–find.
+    /// ring is always one vertex set), by depth-first search over the CSR lists.
     pub fn components(&self) -> usize {
+        self.count_components(|u| !self.out(u).is_empty(), |_| true)
+    }
+
+    /// Number of components of the subgraph of the vertices `start(u)` and the half-edges
+    /// `follow(e)` (a symmetric choice: `follow(e) == follow(twin[e])`), each vertex with
+    /// `start` counted once (an isolated one is a component of its own); vertices reached
+    /// only through `follow` are not required to pass `start`.
+    pub fn count_components(&self, start: impl Fn(usize) -> bool, follow: impl Fn(usize) -> bool) -> usize {
         let nv = self.vertices();
-        let mut parent: Vec<u32> = (0..nv as u32).collect();
-        fn find(p: &mut [u32], mut x: u32) -> u32 {
-            while p[x as usize] != x {
-                let g = p[p[x as usize] as usize];
-                p[x as usize] = g;
-                x = g;
-            }
-            x
-        }
-        // each edge once (its twin joins the same two vertices)
-        for e in 0..self.half_edges() {
-            if self.from[e] > self.to[e] {
+        let mut seen = vec![false; nv];
+        let mut stack: Vec<u32> = Vec::new();
+        let mut count = 0;
+        for u in 0..nv {
+            if seen[u] || !start(u) {
                 continue;
             }
-            let (a, b) = (find(&mut parent, self.from[e]), find(&mut parent, self.to[e]));
-            if a != b {
-                parent[a as usize] = b;
+            count += 1;
+            seen[u] = true;
+            stack.push(u as u32);
+            while let Some(a) = stack.pop() {
+                for e in self.out(a as usize) {
+                    let b = self.to[e] as usize;
+                    if !seen[b] && follow(e) {
+                        seen[b] = true;
+                        stack.push(b as u32);
+                    }
+                }
             }
         }
-        (0..nv).filter(|&u| self.off[u + 1] > self.off[u] && find(&mut parent, u as u32) == u as u32).count()
+        count
     }
 }
 
