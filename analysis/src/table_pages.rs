@@ -9,12 +9,13 @@
 //! through polars' own page encoder), and the table thread only appends whole row groups of such
 //! pages to the file ([`crate::tables::ParquetSink::write_pages`]).
 //!
-//! **Encoding.** DELTA_BINARY_PACKED for the integer columns (`frame`, `k`, `flags`, `id`,
-//! `contacts`, `sides`, `seed`: constant, consecutive or small, a few bits per value), PLAIN for
-//! the others: the physical columns are f32 values that neither dictionary nor RLE would shrink,
-//! and the remaining run-constant columns (`run`, `friction`, and per frame `time`, `strain`)
-//! are runs of one repeated value that the page compression reduces to a few bytes. Both are
-//! standard Parquet encodings (polars and pyarrow read them).
+//! **Encoding.** DELTA_BINARY_PACKED for the varying integer columns (`k`, `flags`, `id`,
+//! `contacts`: consecutive or small, a few bits per value; PLAIN + LZ4 left grains.parquet 33 %
+//! larger), PLAIN for the others: the physical columns are f32 values that neither dictionary
+//! nor RLE would shrink, and the run-constant columns (`run`, `sides`, `friction`, `seed`, and
+//! per frame `frame`, `time`, `strain`) are runs of one repeated value that the page compression
+//! reduces to a few bytes (polars' delta encoder costs a few ns a value even on a constant
+//! column). Both are standard Parquet encodings (polars and pyarrow read them).
 //!
 //! **Compression** ([`COMPRESSION`]): LZ4_RAW, the codec `cells analyze` always wrote, the
 //! fastest standard Parquet codec (compressing and reading). It shrinks the run-constant columns
@@ -45,9 +46,10 @@ pub struct TablePages {
     pub columns: Vec<Vec<CompressedPage>>,
 }
 
-/// Encode the rows of `df` (single chunk per column) into pages, compressed with
-/// [`COMPRESSION`] except the columns named in `raw` (stored uncompressed).
-pub fn encode(df: &DataFrame, raw: &[&str]) -> PolarsResult<TablePages> {
+/// Encode the rows of `df` (single chunk per column) into pages: the integer columns named in
+/// `delta` DELTA_BINARY_PACKED, the others PLAIN; compressed with [`COMPRESSION`] except the
+/// columns named in `raw` (stored uncompressed).
+pub fn encode(df: &DataFrame, raw: &[&str], delta: &[&str]) -> PolarsResult<TablePages> {
     let schema = df.schema().clone();
     let rows = df.height();
     let mut columns = Vec::new();
@@ -62,8 +64,9 @@ pub fn encode(df: &DataFrame, raw: &[&str]) -> PolarsResult<TablePages> {
         columns.reserve(df.width());
         for batch in df.iter_chunks(CompatLevel::newest(), false) {
             for (array, type_) in batch.columns().iter().zip(parquet.fields()) {
-                let encoding = if schema_dtype_is_integer(&array) { Encoding::DeltaBinaryPacked } else { Encoding::Plain };
-                let codec = if raw.contains(&type_.get_field_info().name.as_str()) { CompressionOptions::Uncompressed } else { COMPRESSION };
+                let name = type_.get_field_info().name.as_str();
+                let encoding = if delta.contains(&name) && is_integer(array) { Encoding::DeltaBinaryPacked } else { Encoding::Plain };
+                let codec = if raw.contains(&name) { CompressionOptions::Uncompressed } else { COMPRESSION };
                 for pages in array_to_columns(array, type_.clone(), options, &[encoding])? {
                     let mut col = Vec::with_capacity(1);
                     for page in pages {
@@ -80,7 +83,7 @@ pub fn encode(df: &DataFrame, raw: &[&str]) -> PolarsResult<TablePages> {
     Ok(TablePages { schema, rows, columns })
 }
 
-fn schema_dtype_is_integer(array: &ArrayRef) -> bool {
+fn is_integer(array: &ArrayRef) -> bool {
     use polars::prelude::ArrowDataType as A;
     matches!(
         array.dtype(),

@@ -112,6 +112,9 @@ const CELL_F32: [(&str, fn(&CellColumns) -> &Vec<f64>); 17] = [
 /// ellipse and compress well.
 const CELL_RAW: [&str; 12] = ["area", "cx", "cy", "sxx", "sxy", "syy", "s1", "s2", "p", "h", "ratio", "theta_s"];
 const GRAIN_RAW: [&str; 4] = ["a_p", "sxx", "sxy", "syy"];
+/// Varying integer columns, DELTA_BINARY_PACKED (see [`crate::table_pages`]).
+const CELL_DELTA: [&str; 2] = ["k", "flags"];
+const GRAIN_DELTA: [&str; 2] = ["id", "contacts"];
 
 /// Float32 grain columns, in table order.
 const GRAIN_F32: [(&str, fn(&GrainColumns) -> &Vec<f64>); 4] =
@@ -169,8 +172,8 @@ pub struct FramePages {
 impl FramePages {
     /// Encode one frame's rows (`with_grains`: also grains.parquet).
     pub fn encode(meta: &RunMeta, r: &FrameResult, with_grains: bool) -> Result<FramePages> {
-        let cells = table_pages::encode(&cells_df(meta, r)?, &CELL_RAW).map_err(perr("cells"))?;
-        let grains = if with_grains { Some(table_pages::encode(&grains_df(meta, r)?, &GRAIN_RAW).map_err(perr("grains"))?) } else { None };
+        let cells = table_pages::encode(&cells_df(meta, r)?, &CELL_RAW, &CELL_DELTA).map_err(perr("cells"))?;
+        let grains = if with_grains { Some(table_pages::encode(&grains_df(meta, r)?, &GRAIN_RAW, &GRAIN_DELTA).map_err(perr("grains"))?) } else { None };
         Ok(FramePages { cells, grains })
     }
 }
@@ -375,7 +378,7 @@ impl Sinks {
                 self.grains.write_pages(&mut b.grains)?;
             }
             let mut frames = PendingPages::default();
-            frames.push(table_pages::encode(&b.take_frames()?, &[]).map_err(perr("frames"))?);
+            frames.push(table_pages::encode(&b.take_frames()?, &[], &[]).map_err(perr("frames"))?);
             self.frames.write_pages(&mut frames)?;
         }
         Ok(())
