@@ -24,6 +24,7 @@
 //! Sign convention throughout: **compression positive**. Angles in outputs are in degrees.
 
 pub mod error;
+pub mod cpu_clock;
 pub mod load;
 pub mod rattlers;
 pub mod network;
@@ -34,6 +35,7 @@ pub mod ellipse;
 pub mod orientation;
 pub mod frame_columns;
 pub mod frame_analysis;
+pub mod table_pages;
 pub mod tables;
 pub mod summary;
 pub mod scene;

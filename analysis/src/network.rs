@@ -129,11 +129,12 @@ impl Network {
             fill[n + next] += 1;
         }
         let mut pos = vec![0u32; 2 * m + 2 * WALLS];
-        let mut from = vec![0u32; h];
-        let mut to = vec![0u32; h];
-        let mut contact = vec![0u32; h];
-        let mut px = vec![0.0; h];
-        let mut py = vec![0.0; h];
+        // filled in half-edge order e = 0, 1, … (vertex by vertex)
+        let mut from = Vec::with_capacity(h);
+        let mut to = Vec::with_capacity(h);
+        let mut contact = Vec::with_capacity(h);
+        let mut px = Vec::with_capacity(h);
+        let mut py = Vec::with_capacity(h);
         for u in 0..nv {
             let s = &mut slots[off[u] as usize..off[u + 1] as usize];
             if s.len() <= 8 {
@@ -142,34 +143,28 @@ impl Network {
                 s.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
             }
             for (e, &(_, raw)) in (off[u]..off[u + 1]).zip(s.iter()) {
-                let e = e as usize;
-                pos[raw as usize] = e as u32;
-                from[e] = u as u32;
+                debug_assert_eq!(e as usize, from.len());
+                pos[raw as usize] = e;
+                from.push(u as u32);
                 let r = raw as usize;
                 if r < 2 * m {
                     let k = r / 2;
-                    contact[e] = k as u32;
-                    to[e] = if r % 2 == 0 { v.cj[k] } else { v.ci[k] };
-                    px[e] = v.px[k] as f64;
-                    py[e] = v.py[k] as f64;
+                    contact.push(k as u32);
+                    to.push(if r % 2 == 0 { v.cj[k] } else { v.ci[k] });
+                    px.push(v.px[k] as f64);
+                    py.push(v.py[k] as f64);
                 } else {
                     let w = (r - 2 * m) / 2;
                     let next = (w + 1) % WALLS;
-                    contact[e] = CORNER;
-                    to[e] = (n + if r % 2 == 0 { next } else { w }) as u32;
+                    contact.push(CORNER);
+                    to.push((n + if r % 2 == 0 { next } else { w }) as u32);
                     let c = corner(v.bounds, w);
-                    px[e] = c[0];
-                    py[e] = c[1];
+                    px.push(c[0]);
+                    py.push(c[1]);
                 }
             }
         }
-        let mut twin = vec![0u32; h];
-        for u in 0..nv {
-            for e in off[u] as usize..off[u + 1] as usize {
-                let raw = slots[e].1;
-                twin[e] = pos[(raw ^ 1) as usize];
-            }
-        }
+        let twin: Vec<u32> = slots.iter().map(|&(_, raw)| pos[(raw ^ 1) as usize]).collect();
         Network { n, off, from, to, contact, twin, px, py }
     }
 
@@ -207,25 +202,38 @@ impl Network {
     }
 
     /// Number of connected components of the vertices that have at least one edge (the wall
-    /// ring is always one vertex set), by union–find.
+    /// ring is always one vertex set), by depth-first search over the CSR lists.
     pub fn components(&self) -> usize {
+        self.count_components(|u| !self.out(u).is_empty(), |_| true)
+    }
+
+    /// Number of components of the subgraph of the vertices `start(u)` and the half-edges
+    /// `follow(e)` (a symmetric choice: `follow(e) == follow(twin[e])`), each vertex with
+    /// `start` counted once (an isolated one is a component of its own); vertices reached
+    /// only through `follow` are not required to pass `start`.
+    pub fn count_components(&self, start: impl Fn(usize) -> bool, follow: impl Fn(usize) -> bool) -> usize {
         let nv = self.vertices();
-        let mut parent: Vec<u32> = (0..nv as u32).collect();
-        fn find(p: &mut [u32], mut x: u32) -> u32 {
-            while p[x as usize] != x {
-                let g = p[p[x as usize] as usize];
-                p[x as usize] = g;
-                x = g;
+        let mut seen = vec![false; nv];
+        let mut stack: Vec<u32> = Vec::new();
+        let mut count = 0;
+        for u in 0..nv {
+            if seen[u] || !start(u) {
+                continue;
             }
-            x
-        }
-        for e in 0..self.half_edges() {
-            let (a, b) = (find(&mut parent, self.from[e]), find(&mut parent, self.to[e]));
-            if a != b {
-                parent[a as usize] = b;
+            count += 1;
+            seen[u] = true;
+            stack.push(u as u32);
+            while let Some(a) = stack.pop() {
+                for e in self.out(a as usize) {
+                    let b = self.to[e] as usize;
+                    if !seen[b] && follow(e) {
+                        seen[b] = true;
+                        stack.push(b as u32);
+                    }
+                }
             }
         }
-        (0..nv).filter(|&u| self.off[u + 1] > self.off[u] && find(&mut parent, u as u32) == u as u32).count()
+        count
     }
 }
 
