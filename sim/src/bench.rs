@@ -134,9 +134,7 @@ pub fn run_bench(
     let relax_seconds = t_relax.elapsed().as_secs_f64();
     let c0 = process_cpu_seconds();
     let t0 = Instant::now();
-    for _ in 0..steps {
-        w.step()?;
-    }
+    w.run_steps(steps)?;
     let seconds = t0.elapsed().as_secs_f64();
     let cpu_seconds = match (c0, process_cpu_seconds()) {
         (Some(a), Some(b)) => Some(b - a),

@@ -50,6 +50,19 @@ impl World {
         }
     }
 
+    /// Advance by `steps` steps, as `steps` calls of [`World::step`] would (same results to the
+    /// bit, stopping at the first error), but entering the thread pool once for all of them:
+    /// the calling thread hands the work to the pool and sleeps until it is done once instead
+    /// of once per step (a wake-up of the order of 10 µs, against a step of ~300 µs on two
+    /// threads for the 2500-grain bench pile).
+    pub fn run_steps(&mut self, steps: usize) -> Result<(), SimError> {
+        let run = |w: &mut World| (0..steps).try_for_each(|_| w.step_in_pool());
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| run(self)),
+            None => run(self),
+        }
+    }
+
     fn step_in_pool(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         self.walls.advance(dt, &self.servo);
