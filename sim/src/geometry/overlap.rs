@@ -256,36 +256,6 @@ fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &
     }
 }
 
-/// Relative safety margin of [`line_clears_circle`]: far above the rounding of the side values
-/// (a few 1e-16 of |e|·(r_A + r_B)) and of the drift of |(cos θ, sin θ)| from 1 between two
-/// refreshes at the neighbour-list rebuilds.
-const CLEAR_MARGIN: f64 = 1e-6;
-
-/// The radius R = r_A + m·(r_A + r_B) used by [`line_clears_circle`] for the circumcircle of A
-/// (radius r_A about the origin c_A), inflated by the margin m = [`CLEAR_MARGIN`].
-#[inline]
-fn circle_reach(ra: f64, rb: f64) -> f64 {
-    ra + CLEAR_MARGIN * (ra + rb)
-}
-
-/// Whether the closed half-plane left of the line a→b contains the disc |p| ≤ `reach` about
-/// the origin (c_A, the frame of the clipping) with room to spare, i.e. whether the signed
-/// distance of the origin from the line, v₀/|e| with v₀ = e × (0 − a), exceeds `reach`.
-///
-/// Every vertex p of the polygon being clipped lies in A (a vertex of A, or an intersection
-/// point on one of its edges), so |p| ≤ r_A up to rounding, and its side value
-/// v(p) = e × (p − a) = v₀ + e × p ≥ v₀ − |e|·|p| > 0: [`clip_by_line`] would compute only
-/// non-negative side values (their rounding error being far below the margin) and return
-/// false. Skipping such a line is therefore exact, not an approximation: the clipped polygon,
-/// and every bit of the result, is the same. For two hexagons in contact it skips the ~3 edges
-/// of B that face away from A before computing any side value.
-#[inline]
-fn line_clears_circle(a: [f64; 2], b: [f64; 2], reach: f64) -> bool {
-    let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-    let v0 = ey * a[0] - ex * a[1];
-    v0 > 0.0 && v0 * v0 > reach * reach * (ex * ex + ey * ey)
-}
-
 /// Exact overlap A ∩ B of two regular polygons: area, centroid (world coordinates) and tangent
 /// (n = (t_y, −t_x) from A into B). `None` if they do not overlap.
 pub fn polygon_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) -> Option<Overlap> {
@@ -326,17 +296,10 @@ pub fn polygon_overlap_hinted(
     let m = s.clip.len;
     let (cx, cy, co) = (&s.clip.x[..m], &s.clip.y[..m], &s.clip.o[..m]);
     let (mut cur, mut nxt) = (w0, w1);
-    // the pre-test pays only for whole clip polygons, whose back edges are far from A; the
-    // lines of a fan all pass close to A
-    let reach = circle_reach(a.r, b.r);
-    let skip_far = fb.chain == Chain::Full;
     for k in 0..m {
         let k1 = if k + 1 == m { 0 } else { k + 1 };
         let pa = [cx[k], cy[k]];
         let pb = [cx[k1], cy[k1]];
-        if skip_far && line_clears_circle(pa, pb, reach) {
-            continue; // `clip_by_line` would find no vertex outside (see `line_clears_circle`)
-        }
         if clip_by_line(cur, pa, pb, co[k], nxt) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {
