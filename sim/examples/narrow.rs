@@ -9,7 +9,7 @@ use quadron_sim::geometry::separation::facing_edges_separate;
 use quadron_sim::geometry::{polygon_overlap, PolygonRef, Scratch};
 use quadron_sim::world::grains::Grains;
 use quadron_sim::world::neighbors::NeighborList;
-use quadron_sim::world::pairs::compute_pair;
+use quadron_sim::world::pairs::{compute_pair, compute_pair_certified};
 use quadron_sim::world::{GrainInit, MaterialParams};
 use std::time::Instant;
 
@@ -99,6 +99,28 @@ fn main() {
         nl.pairs.len()
     );
     println!("chains past the centre-line test: {full} full, {range_edges} edges in ranges");
+    // separation certificates: how many pairs found apart get one, and their budgets
+    {
+        let mut slots = nl.pairs.clone();
+        let travel = vec![0.0; g.len()];
+        let mut out = [0.0; 4];
+        let mut budgets: Vec<f64> = Vec::new();
+        for slot in slots.iter_mut() {
+            compute_pair_certified(slot, &mut out, &g, &travel, &params, 2e-6, &mut s);
+            if slot.clear_until > 0.0 {
+                budgets.push(slot.clear_until / g.min_radius());
+            }
+        }
+        budgets.sort_by(f64::total_cmp);
+        let q = |f: f64| budgets.get((f * budgets.len() as f64) as usize).copied().unwrap_or(0.0);
+        println!(
+            "certified apart: {} pairs, budget / r_min: 10 % {:.2e}, median {:.2e}, 90 % {:.2e}",
+            budgets.len(),
+            q(0.1),
+            q(0.5),
+            q(0.9)
+        );
+    }
     // time polygon_overlap per class
     let classes: Vec<u8> = nl
         .pairs

@@ -24,7 +24,7 @@
 
 use super::angle::{fast_atan2, SELECT_MARGIN};
 use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
-use super::separation::facing_edges_separate;
+use super::separation::facing_edges_gap;
 use super::shape::UnitPolygon;
 use std::f64::consts::PI;
 
@@ -272,23 +272,41 @@ pub fn polygon_overlap_hinted(
     s: &mut Scratch,
     likely_overlap: bool,
 ) -> Option<Overlap> {
+    polygon_overlap_or_gap(a, b, s, likely_overlap).ok()
+}
+
+/// [`polygon_overlap_hinted`] that, for a pair found apart, returns a gap g ≥ 0 instead of
+/// nothing: a lower bound on the separation of A and B along some axis (the line of centres,
+/// for the circumcircles or the supports, or a facing-edge normal), i.e. the pair stays apart
+/// while the points of A and B move by less than g in total. g = 0 when the pair was found
+/// apart only by the clipping (no separating axis at hand).
+#[inline]
+pub fn polygon_overlap_or_gap(
+    a: &PolygonRef<'_>,
+    b: &PolygonRef<'_>,
+    s: &mut Scratch,
+    likely_overlap: bool,
+) -> Result<Overlap, f64> {
     let dx = b.c[0] - a.c[0];
     let dy = b.c[1] - a.c[1];
     let d2 = dx * dx + dy * dy;
     let rsum = a.r + b.r;
     if d2 >= rsum * rsum {
-        return None;
+        return Err(d2.sqrt() - rsum);
     }
     let d = d2.sqrt();
     let fa = select_chain(a, [dx, dy], d, b.r);
     let fb = select_chain(b, [-dx, -dy], d, a.r);
     // separating axis along the line of centres
-    if fa.support + fb.support <= d {
-        return None;
+    let reach = fa.support + fb.support;
+    if reach <= d {
+        return Err(d - reach);
     }
     // separating axes along the facing edges (no false rejections, see `separation`)
-    if !likely_overlap && fa.has_edge && fb.has_edge && facing_edges_separate(a, &fa, b, &fb) {
-        return None;
+    if !likely_overlap && fa.has_edge && fb.has_edge {
+        if let Some(gap) = facing_edges_gap(a, &fa, b, &fb) {
+            return Err(gap);
+        }
     }
     let [w0, w1] = &mut s.work;
     build_fan(a, &fa, a.c, OWNER_A, w0);
@@ -303,13 +321,13 @@ pub fn polygon_overlap_hinted(
         if clip_by_line(cur, pa, pb, co[k], nxt) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {
-                return None;
+                return Err(0.0);
             }
         }
     }
-    let mut o = summarize(cur)?;
+    let mut o = summarize(cur).ok_or(0.0)?;
     o.centroid = [o.centroid[0] + a.c[0], o.centroid[1] + a.c[1]];
-    Some(o)
+    Ok(o)
 }
 
 #[cfg(test)]

@@ -42,22 +42,32 @@ fn support(p: &PolygonRef<'_>, w: [f64; 2]) -> f64 {
     p.r * best
 }
 
-/// Whether the normal of edge `k` of `p` (outward, world frame) separates `p` from `q`; `dc` is
+/// The gap g = (c_q − c_p)·m − a_p − h_q(−m) along the outward normal m of edge `k` of `p`
+/// (world frame) if that normal separates `p` from `q` (g ≥ 0), `None` otherwise; `dc` is
 /// c_q − c_p.
 #[inline]
-fn edge_separates(p: &PolygonRef<'_>, k: usize, q: &PolygonRef<'_>, dc: [f64; 2]) -> bool {
+fn edge_gap(p: &PolygonRef<'_>, k: usize, q: &PolygonRef<'_>, dc: [f64; 2]) -> Option<f64> {
     let u = p.unit.normals[k];
     let (c, s) = (p.cs[0], p.cs[1]);
     let m = [c * u[0] - s * u[1], s * u[0] + c * u[1]];
     let reach = p.r * p.unit.apothem() + support(q, [-m[0], -m[1]]);
-    reach <= dc[0] * m[0] + dc[1] * m[1]
+    let along = dc[0] * m[0] + dc[1] * m[1];
+    (reach <= along).then(|| along - reach)
 }
 
 /// `true` if the facing edge of `a` or of `b` ([`Facing::edge`]) separates them (module
 /// docs); `fa`, `fb` are their facings towards each other ([`Facing::has_edge`] must hold).
 pub fn facing_edges_separate(a: &PolygonRef<'_>, fa: &Facing, b: &PolygonRef<'_>, fb: &Facing) -> bool {
+    facing_edges_gap(a, fa, b, fb).is_some()
+}
+
+/// [`facing_edges_separate`] returning the gap g ≥ 0 along the first separating normal found
+/// (that of `a`'s facing edge is tried first): no point of A and no point of B come closer
+/// than g along it, so the two stay apart while their points move by less than g in total.
+#[inline]
+pub fn facing_edges_gap(a: &PolygonRef<'_>, fa: &Facing, b: &PolygonRef<'_>, fb: &Facing) -> Option<f64> {
     let dab = [b.c[0] - a.c[0], b.c[1] - a.c[1]];
-    edge_separates(a, fa.edge, b, dab) || edge_separates(b, fb.edge, a, [-dab[0], -dab[1]])
+    edge_gap(a, fa.edge, b, dab).or_else(|| edge_gap(b, fb.edge, a, [-dab[0], -dab[1]]))
 }
 
 #[cfg(test)]

@@ -29,6 +29,10 @@ pub struct PairSlot {
     pub sliding: bool,
     /// In contact (A > 0) in the last step.
     pub active: bool,
+    /// Separation certificate ([`super::pairs`]): the pair is known to be apart, with nothing
+    /// to evaluate, while T_i + T_j < `clear_until`, T being the grains' path-length bounds
+    /// [`NeighborList::travel`] [m]. 0 (never skipped) when none; reset at every rebuild.
+    pub clear_until: f64,
 }
 
 /// Verlet list, CSR incidence and the cell-list scratch.
@@ -45,6 +49,10 @@ pub struct NeighborList {
     pub adj: Vec<u32>,
     /// Positions at the last rebuild.
     pub ref_pos: Vec<[f64; 2]>,
+    /// Per grain, an upper bound T [m] on how far any point of the grain has moved since the
+    /// last rebuild (Σ over steps of (|v_x| + |v_y| + r|ω|)·Δt plus a rounding allowance; see
+    /// the drift in [`super::step`]). Zero after a rebuild, with all pair certificates.
+    pub travel: Vec<f64>,
     /// Skin s [m].
     pub skin: f64,
     /// Number of rebuilds so far.
@@ -72,6 +80,8 @@ impl NeighborList {
         self.pairs.clear();
         self.ref_pos.clear();
         self.ref_pos.extend(g.pos.iter().map(|p| [p[0], p[1]]));
+        self.travel.clear();
+        self.travel.resize(n, 0.0);
         if n == 0 {
             self.adj_start = vec![0];
             self.adj.clear();
@@ -154,7 +164,11 @@ impl NeighborList {
                     old_at += 1;
                 }
                 let slot = match self.old.get(old_at) {
-                    Some(o) if o.i as usize == i && o.j == j => *o,
+                    // the history carries over; the certificate does not (T restarts at 0)
+                    Some(o) if o.i as usize == i && o.j == j => PairSlot {
+                        clear_until: 0.0,
+                        ..*o
+                    },
                     _ => PairSlot {
                         i: i as u32,
                         j,

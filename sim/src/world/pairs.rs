@@ -17,7 +17,7 @@ use crate::contact::{characteristic_length, cundall_strack, normal_force, Materi
 /// [`crate::contact::params::DEFAULT_TANGENTIAL_DAMPING_RATIO`] for the physics and why the
 /// area law needs it).
 pub const TANGENTIAL_DAMPING_RATIO: f64 = DEFAULT_TANGENTIAL_DAMPING_RATIO;
-use crate::geometry::overlap::polygon_overlap_hinted;
+use crate::geometry::overlap::polygon_overlap_or_gap;
 use crate::geometry::{PolygonRef, Scratch};
 
 /// Mark a pair as not in contact and drop its history.
@@ -43,7 +43,66 @@ pub fn compute_pair(
     dt: f64,
     s: &mut Scratch,
 ) -> f64 {
+    evaluate(slot, out, g, None, params, dt, s)
+}
+
+/// Relative allowance on a separation gap for its rounding (a few 1e-16 of the grain size, so
+/// this is generous), and the absolute one in units of r_i + r_j.
+const GAP_REL_MARGIN: f64 = 1e-6;
+const GAP_ABS_MARGIN: f64 = 1e-9;
+
+/// [`compute_pair`] with separation certificates. `travel` holds, per grain, the bound T on
+/// the distance any of its points has moved since the last neighbour-list rebuild
+/// ([`super::neighbors::NeighborList::travel`]). When the pair is found apart with a gap g
+/// along a separating axis, it stays apart, and its evaluation would again only find it apart,
+/// while the two grains' points move by less than g in total, i.e. while
+/// T_i + T_j < T_i⁰ + T_j⁰ + g (⁰: now). That bound, less a rounding allowance, is stored in
+/// [`PairSlot::clear_until`], and until T_i + T_j reaches it the pair is skipped: its slot and
+/// `out` already hold exactly what the evaluation would write (an open pair, zero force), so
+/// the results are the same to the bit. On the settled hexagon pile this skips most of the
+/// ~3000 of 5600 Verlet pairs that are apart.
+#[inline]
+pub fn compute_pair_certified(
+    slot: &mut PairSlot,
+    out: &mut [f64; 4],
+    g: &Grains,
+    travel: &[f64],
+    params: &MaterialParams,
+    dt: f64,
+    s: &mut Scratch,
+) -> f64 {
+    evaluate(slot, out, g, Some(travel), params, dt, s)
+}
+
+/// Store the separation certificate of a pair just found apart with gap `gap` (see
+/// [`compute_pair_certified`]); no-op without travel bounds or a usable gap.
+#[inline]
+fn certify(slot: &mut PairSlot, travel: Option<&[f64]>, gap: f64, rsum: f64) {
+    if let Some(t) = travel {
+        let now = t[slot.i as usize] + t[slot.j as usize];
+        let budget = gap * (1.0 - GAP_REL_MARGIN) - GAP_ABS_MARGIN * rsum - f64::EPSILON * now;
+        if budget > 0.0 {
+            slot.clear_until = now + budget;
+        }
+    }
+}
+
+#[inline(always)]
+fn evaluate(
+    slot: &mut PairSlot,
+    out: &mut [f64; 4],
+    g: &Grains,
+    travel: Option<&[f64]>,
+    params: &MaterialParams,
+    dt: f64,
+    s: &mut Scratch,
+) -> f64 {
     let (i, j) = (slot.i as usize, slot.j as usize);
+    if let Some(t) = travel {
+        if t[i] + t[j] < slot.clear_until {
+            return 0.0; // still certainly apart: the slot is open and `out` is zero
+        }
+    }
     let (pi, pj) = (g.pos[i], g.pos[j]);
     let (ri, rj) = (g.radius[i], g.radius[j]);
     let (dx, dy) = (pj[0] - pi[0], pj[1] - pi[1]);
@@ -51,6 +110,9 @@ pub fn compute_pair(
     if d2 >= (ri + rj) * (ri + rj) {
         if slot.active || slot.a_prev != 0.0 {
             open(slot, out);
+        }
+        if travel.is_some() {
+            certify(slot, travel, d2.sqrt() - (ri + rj), ri + rj);
         }
         return 0.0;
     }
@@ -69,9 +131,13 @@ pub fn compute_pair(
         unit: &g.shapes[g.shape[j] as usize],
     };
     // a contact of the last step almost always persists: skip the separation pre-test for it
-    let Some(o) = polygon_overlap_hinted(&a, &b, s, slot.active) else {
-        open(slot, out);
-        return 0.0;
+    let o = match polygon_overlap_or_gap(&a, &b, s, slot.active) {
+        Ok(o) => o,
+        Err(gap) => {
+            open(slot, out);
+            certify(slot, travel, gap, ri + rj);
+            return 0.0;
+        }
     };
     let n = match o.tangent {
         Some(t) => [t[1], -t[0]],
@@ -202,6 +268,76 @@ mod tests {
         let lever = 0.5 * side;
         assert!(out[2].abs() <= 1.01 * lever * slot.fnorm * delta / side);
         assert!(out[3].abs() <= 1.01 * lever * slot.fnorm * delta / side);
+    }
+
+    /// A separation certificate is sound: a pair certified apart is found apart again by the
+    /// full evaluation after any motion of the two grains (translation and rotation) that stays
+    /// within the certified budget, so skipping it cannot change a result. Tight cases: the
+    /// grains move straight towards each other and turn, using up 99.9 % of the budget.
+    #[test]
+    fn certified_pairs_stay_apart_within_the_budget() {
+        use std::f64::consts::PI;
+        let mut s = 0x9e3779b97f4a7c15u64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let p = MaterialParams::default();
+        let mut sc = Scratch::default();
+        let (mut certified, mut tight_budget) = (0, 0.0f64);
+        for case in 0..20000 {
+            let sides = [3u32, 4, 5, 6, 8, 13, 64];
+            let (na, nb) = (sides[case % 7], sides[(case / 7) % 7]);
+            let (ra, rb) = (0.002 + 0.004 * rnd(), 0.002 + 0.004 * rnd());
+            let phi = 2.0 * PI * rnd();
+            let d = (ra + rb) * (0.8 + 0.3 * rnd());
+            let init = [
+                GrainInit { sides: na, radius: ra, x: 0.01, y: -0.02, angle: 7.0 * rnd() - 3.5 },
+                GrainInit {
+                    sides: nb,
+                    radius: rb,
+                    x: 0.01 + d * phi.cos(),
+                    y: -0.02 + d * phi.sin(),
+                    angle: 7.0 * rnd() - 3.5,
+                },
+            ];
+            let mut g = Grains::new(&init, &p);
+            let mut slot = PairSlot { i: 0, j: 1, a_prev: -1.0, ..Default::default() };
+            let mut out = [0.0; 4];
+            compute_pair_certified(&mut slot, &mut out, &g, &[0.0, 0.0], &p, 1e-6, &mut sc);
+            if slot.active || slot.clear_until <= 0.0 {
+                continue;
+            }
+            certified += 1;
+            let budget = 0.999 * slot.clear_until;
+            tight_budget = tight_budget.max(budget / (ra + rb));
+            // split the budget between the two translations and rotations (|Δx| + |Δy| + r|Δθ|
+            // per grain, as the drift counts it); translate towards each other
+            let w: [f64; 4] = [rnd(), rnd(), rnd(), rnd()];
+            let sum: f64 = w.iter().sum();
+            let (ux, uy) = (phi.cos(), phi.sin());
+            let moves = [(w[0], w[1], ra, 1.0), (w[2], w[3], rb, -1.0)];
+            for (k, &(wt, wr, r, towards)) in moves.iter().enumerate() {
+                let step = budget * wt / sum / (ux.abs() + uy.abs()); // L1 norm of the move
+                let turn = budget * wr / sum / r * if rnd() < 0.5 { -1.0 } else { 1.0 };
+                g.pos[k][0] += towards * step * ux;
+                g.pos[k][1] += towards * step * uy;
+                g.theta[k] += turn;
+                let (sn, cs) = g.theta[k].sin_cos();
+                g.pos[k][2] = cs;
+                g.pos[k][3] = sn;
+            }
+            let mut fresh = PairSlot { i: 0, j: 1, a_prev: -1.0, ..Default::default() };
+            let frac = compute_pair(&mut fresh, &mut out, &g, &p, 1e-6, &mut sc);
+            assert!(
+                !fresh.active && frac == 0.0 && out == [0.0; 4],
+                "N={na},{nb}: certified apart with budget {budget:e} but overlapping after the move"
+            );
+        }
+        assert!(certified > 5000, "only {certified} pairs certified");
+        assert!(tight_budget > 0.01, "budgets too small to test anything: {tight_budget}");
     }
 
     #[test]

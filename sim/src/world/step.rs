@@ -18,7 +18,7 @@
 //! (wall forces) run over fixed blocks of [`GRAIN_BLOCK`] grains summed in block order, so the
 //! result is bit-identical for any thread count.
 
-use super::pairs::compute_pair;
+use super::pairs::compute_pair_certified;
 use super::walls::{self, wall_contact};
 use super::{BlockPartial, Instability, SimError, World};
 use crate::geometry::angle::wrap_angle;
@@ -87,14 +87,15 @@ impl World {
         let h = 0.5 * dt;
         let g = &mut self.grains;
         let refp = &self.nl.ref_pos;
+        let radius = &g.radius;
         type DriftBlock<'a> = (
             (
                 ((&'a mut [[f64; 4]], &'a mut [f64]), &'a mut [[f64; 3]]),
                 &'a [[f64; 3]],
             ),
-            (&'a [[f64; 2]], &'a mut BlockPartial),
+            ((&'a [[f64; 2]], &'a mut BlockPartial), (&'a mut [f64], &'a [f64])),
         );
-        let work = |((((pos, th), vel), acc), (rp, part)): DriftBlock<'_>| {
+        let work = |((((pos, th), vel), acc), ((rp, part), (travel, rad))): DriftBlock<'_>| {
             let mut md: f64 = 0.0;
             let mut bad = false;
             for k in 0..pos.len() {
@@ -123,6 +124,15 @@ impl World {
                     p[2] = c;
                     p[3] = s;
                 }
+                // bound on the motion of any point of the grain in this step (for the pair
+                // certificates, see `pairs::compute_pair_certified`): the centre moves by
+                // (v_x, v_y)·Δt, a point at distance ≤ r from it turns by r·|Δθ|; the last term
+                // (≈ 4.5 ulp) covers the rounding of the position update and of the rotated
+                // frame (cos θ, sin θ)
+                let r = rad[k];
+                travel[k] += (v[0].abs() + v[1].abs()) * dt
+                    + r * dth.abs()
+                    + 1e-15 * (p[0].abs() + p[1].abs() + r);
                 let (dx, dy) = (p[0] - rp[k][0], p[1] - rp[k][1]);
                 let d2 = dx * dx + dy * dy;
                 bad |= !d2.is_finite() || !t.is_finite();
@@ -132,6 +142,7 @@ impl World {
             part.bad = bad;
         };
         let parts = &mut self.grain_partials;
+        let travel = &mut self.nl.travel;
         let b = GRAIN_BLOCK;
         match &self.pool {
             Some(pool) => pool.install(|| {
@@ -140,7 +151,11 @@ impl World {
                     .zip(g.theta.par_chunks_mut(b))
                     .zip(g.vel.par_chunks_mut(b))
                     .zip(g.acc.par_chunks(b))
-                    .zip(refp.par_chunks(b).zip(parts.par_iter_mut()))
+                    .zip(
+                        refp.par_chunks(b)
+                            .zip(parts.par_iter_mut())
+                            .zip(travel.par_chunks_mut(b).zip(radius.par_chunks(b))),
+                    )
                     .for_each(work)
             }),
             None => g
@@ -149,7 +164,11 @@ impl World {
                 .zip(g.theta.chunks_mut(b))
                 .zip(g.vel.chunks_mut(b))
                 .zip(g.acc.chunks(b))
-                .zip(refp.chunks(b).zip(parts.iter_mut()))
+                .zip(
+                    refp.chunks(b)
+                        .zip(parts.iter_mut())
+                        .zip(travel.chunks_mut(b).zip(radius.chunks(b))),
+                )
                 .for_each(work),
         }
         let mut md: f64 = 0.0;
@@ -166,6 +185,7 @@ impl World {
         let h = 0.5 * dt;
         let params = self.params;
         let grains = &self.grains;
+        let travel = &self.nl.travel;
         // 4. pairs
         type PairBlock<'a> = (
             (&'a mut [super::neighbors::PairSlot], &'a mut [[f64; 4]]),
@@ -176,7 +196,7 @@ impl World {
                 let s = &mut *s.borrow_mut();
                 let mut mx: f64 = 0.0;
                 for (slot, out) in block.iter_mut().zip(res.iter_mut()) {
-                    mx = mx.max(compute_pair(slot, out, grains, &params, dt, s));
+                    mx = mx.max(compute_pair_certified(slot, out, grains, travel, &params, dt, s));
                 }
                 part.max_overlap = mx;
             })
