@@ -41,6 +41,34 @@ pub fn fast_atan2(y: f64, x: f64) -> f64 {
     }
 }
 
+/// atan2(y, x) to within 2e-3 rad, in [−π, π]: the octant reduction of [`fast_atan2`] with
+/// the short approximation atan a ≈ (π/4)·a − a(a − 1)(0.2447 + 0.0663 a) on [0, 1]
+/// (max. error 1.5e-3 rad). Used only as the starting guess of a search that is exact whatever
+/// the guess ([`super::overlap::select_chain`]); it is cheaper than [`fast_atan2`] (a
+/// dependency chain of 3 instead of 6 multiply-adds after the division).
+#[inline]
+pub fn coarse_atan2(y: f64, x: f64) -> f64 {
+    let ax = x.abs();
+    let ay = y.abs();
+    let (mn, mx) = if ax < ay { (ax, ay) } else { (ay, ax) };
+    if mx == 0.0 {
+        return 0.0;
+    }
+    let a = mn / mx;
+    let mut r = 0.25 * PI * a - a * (a - 1.0) * (0.2447 + 0.0663 * a);
+    if ay > ax {
+        r = 0.5 * PI - r;
+    }
+    if x < 0.0 {
+        r = PI - r;
+    }
+    if y < 0.0 {
+        -r
+    } else {
+        r
+    }
+}
+
 /// Wrap an angle to (−π, π].
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
@@ -72,6 +100,20 @@ mod tests {
         assert!(worst < 1e-5, "worst error {worst}");
         assert!(worst * 50.0 < SELECT_MARGIN);
         assert_eq!(fast_atan2(0.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn coarse_atan2_error_is_bounded() {
+        let mut worst: f64 = 0.0;
+        for k in 0..200_000 {
+            let t = -PI + 2.0 * PI * (k as f64 + 0.5) / 200_000.0;
+            let (y, x) = (0.7 * t.sin(), 0.7 * t.cos());
+            let c = coarse_atan2(y, x);
+            assert!((-PI..=PI).contains(&c));
+            worst = worst.max((c - y.atan2(x)).abs());
+        }
+        assert!(worst < 2e-3, "worst error {worst}");
+        assert_eq!(coarse_atan2(0.0, 0.0), 0.0);
     }
 
     #[test]

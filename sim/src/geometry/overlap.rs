@@ -22,7 +22,7 @@
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 
-use super::angle::{fast_atan2, SELECT_MARGIN};
+use super::angle::{coarse_atan2, SELECT_MARGIN};
 use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
 use super::separation::facing_edges_gap;
 use super::shape::UnitPolygon;
@@ -95,8 +95,8 @@ pub const SMALL_POLYGON: usize = 8;
 /// angles: a vertex direction u_k is taken when u_k·d̂ ≥ cos β − margin (a window of at least
 /// β + margin), with cos β from the
 /// circle geometry; polygons of at most [`SMALL_POLYGON`] sides are used whole (brute-force
-/// support); for larger N the vertex nearest d̂ is found by
-/// [`fast_atan2`] (checked against its two neighbours) otherwise.
+/// support); for larger N the vertex nearest d̂ is found by a climb from the guess of
+/// [`coarse_atan2`].
 pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> Facing {
     let dirs = &p.unit.dirs;
     let n = dirs.len();
@@ -158,17 +158,26 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
         return full;
     }
     let (k0, best) = {
-        let x = fast_atan2(ly, lx) * (n as f64 / (2.0 * PI)) + (2 * n) as f64 + 0.5;
-        let mut k0 = x as usize; // in [n, 3n]: reduce without an integer division
-        while k0 >= n {
+        // guess the vertex nearest d̂ from its angle, then climb to the maximum of u_k·d̂: on a
+        // regular polygon it is unimodal in k, so the climb ends at the true maximum whatever
+        // the guess (which is off by one vertex only near the middle of an edge, for N < ~800)
+        let x = coarse_atan2(ly, lx) * (n as f64 / (2.0 * PI)) + (n as f64 + 0.5);
+        let mut k0 = x as usize; // in [n/2, 3n/2]
+        if k0 >= n {
             k0 -= n;
         }
         let mut best = dot(k0);
-        for k in [prev(k0), next(k0)] {
-            let v = dot(k);
-            if v > best {
-                best = v;
-                k0 = k;
+        loop {
+            let start = k0;
+            for k in [prev(start), next(start)] {
+                let v = dot(k);
+                if v > best {
+                    best = v;
+                    k0 = k;
+                }
+            }
+            if k0 == start {
+                break;
             }
         }
         (k0, best)
@@ -362,6 +371,28 @@ mod tests {
                     .map(|v| v[0] * phi.cos() + v[1] * phi.sin())
                     .fold(f64::MIN, f64::max);
                 assert!((f.support - exact).abs() < 1e-12, "N={n} phi={phi}");
+            }
+        }
+    }
+
+    /// The nearest vertex is the brute-force maximum of u_k·d̂ also where the angle guess is
+    /// off by several vertices (N = 3000: pitch 2.1e-3 rad, guess error up to 1.5e-3 rad).
+    #[test]
+    fn nearest_vertex_is_exact_for_many_sides() {
+        for n in [9u32, 64, 257, 3000] {
+            let u = UnitPolygon::new(n);
+            let a = PolygonRef::new(&u, [0.0, 0.0], 1.0, 0.77);
+            for k in 0..997 {
+                let phi = 0.0063 * k as f64;
+                let f = select_chain(&a, [1.99 * phi.cos(), 1.99 * phi.sin()], 1.99, 1.0);
+                let local = phi - 0.77;
+                let dots: Vec<f64> = u
+                    .dirs
+                    .iter()
+                    .map(|d| d[0] * local.cos() + d[1] * local.sin())
+                    .collect();
+                let best = dots.iter().cloned().fold(f64::MIN, f64::max);
+                assert!(dots[f.nearest] >= best - 1e-15, "N={n} phi={phi}");
             }
         }
     }
