@@ -24,7 +24,7 @@
 
 use super::angle::{coarse_atan2, SELECT_MARGIN};
 use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
-use super::separation::facing_edges_gap;
+use super::separation::{chains_gap, facing_edges_gap};
 use super::shape::UnitPolygon;
 use std::f64::consts::PI;
 
@@ -287,8 +287,9 @@ pub fn polygon_overlap_hinted(
 /// [`polygon_overlap_hinted`] that, for a pair found apart, returns a gap g ≥ 0 instead of
 /// nothing: a lower bound on the separation of A and B along some axis (the line of centres,
 /// for the circumcircles or the supports, or a facing-edge normal), i.e. the pair stays apart
-/// while the points of A and B move by less than g in total. g = 0 when the pair was found
-/// apart only by the clipping (no separating axis at hand).
+/// while the points of A and B move by less than g in total. For a pair found apart only by
+/// the clipping, the gap comes from the edges of the two chains ([`chains_gap`]; 0 if none
+/// separates, e.g. for whole polygons).
 #[inline]
 pub fn polygon_overlap_or_gap(
     a: &PolygonRef<'_>,
@@ -330,11 +331,13 @@ pub fn polygon_overlap_or_gap(
         if clip_by_line(cur, pa, pb, co[k], nxt) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {
-                return Err(0.0);
+                return Err(chains_gap(a, &fa, b, &fb));
             }
         }
     }
-    let mut o = summarize(cur).ok_or(0.0)?;
+    let Some(mut o) = summarize(cur) else {
+        return Err(chains_gap(a, &fa, b, &fb));
+    };
     o.centroid = [o.centroid[0] + a.c[0], o.centroid[1] + a.c[1]];
     Ok(o)
 }

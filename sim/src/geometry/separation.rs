@@ -24,7 +24,7 @@
 //! contacts than it saves. Since it costs ~20 ns on a pair in contact, the engine skips it for
 //! the pairs in contact at the previous step ([`super::overlap::polygon_overlap_hinted`]).
 
-use super::overlap::{Facing, PolygonRef};
+use super::overlap::{Chain, Facing, PolygonRef};
 
 /// Support h(w) = r·max_j u_j·w of polygon `p` along the world direction `w` (brute force:
 /// the test is used for polygons of at most [`super::overlap::SMALL_POLYGON`] sides only).
@@ -68,6 +68,66 @@ pub fn facing_edges_separate(a: &PolygonRef<'_>, fa: &Facing, b: &PolygonRef<'_>
 pub fn facing_edges_gap(a: &PolygonRef<'_>, fa: &Facing, b: &PolygonRef<'_>, fb: &Facing) -> Option<f64> {
     let dab = [b.c[0] - a.c[0], b.c[1] - a.c[1]];
     edge_gap(a, fa.edge, b, dab).or_else(|| edge_gap(b, fb.edge, a, [-dab[0], -dab[1]]))
+}
+
+/// Support h(w) = r·max_j u_j·w of `p` along the world direction `w`, by a climb from vertex
+/// `start`: u_j·w is unimodal in j on a regular polygon, so the climb ends at the maximum.
+#[inline]
+fn support_from(p: &PolygonRef<'_>, w: [f64; 2], start: usize) -> f64 {
+    let (c, s) = (p.cs[0], p.cs[1]);
+    let (lx, ly) = (w[0] * c + w[1] * s, w[1] * c - w[0] * s);
+    let dirs = &p.unit.dirs;
+    let n = dirs.len();
+    let dot = |k: usize| dirs[k][0] * lx + dirs[k][1] * ly;
+    let (mut k, mut best) = (start, dot(start));
+    loop {
+        let at = k;
+        for j in [if at == 0 { n - 1 } else { at - 1 }, if at + 1 == n { 0 } else { at + 1 }] {
+            let v = dot(j);
+            if v > best {
+                best = v;
+                k = j;
+            }
+        }
+        if k == at {
+            return p.r * best;
+        }
+    }
+}
+
+/// The largest gap g ≥ 0 along the outward normal of an edge of `p`'s chain that separates `p`
+/// from `q` (see [`edge_gap`]), or `None`; `dc` = c_q − c_p.
+fn chain_gap(p: &PolygonRef<'_>, fp: &Facing, q: &PolygonRef<'_>, fq: &Facing, dc: [f64; 2]) -> Option<f64> {
+    let Chain::Range { start, edges } = fp.chain else {
+        return None;
+    };
+    let n = p.unit.normals.len();
+    let (c, s) = (p.cs[0], p.cs[1]);
+    let mut found: Option<f64> = None;
+    for e in 0..edges {
+        let k = (start + e) % n;
+        let u = p.unit.normals[k];
+        let m = [c * u[0] - s * u[1], s * u[0] + c * u[1]];
+        let reach = p.r * p.unit.apothem() + support_from(q, [-m[0], -m[1]], fq.nearest);
+        let along = dc[0] * m[0] + dc[1] * m[1];
+        if reach <= along {
+            found = Some(found.map_or(along - reach, |g| g.max(along - reach)));
+        }
+    }
+    found
+}
+
+/// A gap for a pair that the clipping found apart, for its separation certificate: the
+/// largest separating gap along the edge normals of the two chains (polygons with edge
+/// ranges, i.e. more than [`super::overlap::SMALL_POLYGON`] sides; by the separating-axis
+/// theorem one of the edges bounding the near sides separates them), 0 where none is found.
+/// Called only on that rare path (4 % of the pairs of the N = 64 bench pile), so the edge
+/// loop costs little, and the certificate then spares the clipping for many steps.
+pub fn chains_gap(a: &PolygonRef<'_>, fa: &Facing, b: &PolygonRef<'_>, fb: &Facing) -> f64 {
+    let dab = [b.c[0] - a.c[0], b.c[1] - a.c[1]];
+    let ga = chain_gap(a, fa, b, fb, dab);
+    let gb = chain_gap(b, fb, a, fa, [-dab[0], -dab[1]]);
+    ga.unwrap_or(0.0).max(gb.unwrap_or(0.0))
 }
 
 #[cfg(test)]
