@@ -42,8 +42,8 @@ fn fmt_pressures(p: &[f64; 4]) -> String {
 struct Protocol<'a> {
     cfg: &'a SimConfig,
     world: World,
-    sink: &'a mut dyn RecordSink,
-    observer: &'a mut dyn Observer,
+    sink: &'a mut (dyn RecordSink + Send),
+    observer: &'a mut (dyn Observer + Send),
     stop: &'a AtomicBool,
     strain: StrainRef,
     frames: u64,
@@ -59,8 +59,8 @@ struct Protocol<'a> {
 pub fn run_protocol(
     cfg: &SimConfig,
     threads: usize,
-    sink: &mut dyn RecordSink,
-    observer: &mut dyn Observer,
+    sink: &mut (dyn RecordSink + Send),
+    observer: &mut (dyn Observer + Send),
     stop: &AtomicBool,
 ) -> Result<Summary, ProtocolError> {
     let grains = generate_grains(cfg);
@@ -80,7 +80,14 @@ pub fn run_protocol(
         side_pressure_n: 0,
         phase_steps: Vec::new(),
     };
-    let result = p.run();
+    // run all phases inside the world's thread pool: each `World::step` then starts from a
+    // worker (rayon runs `install` directly there) instead of handing its work to the pool and
+    // waking up again, once per step; the per-step checks and the recording run on that
+    // worker, in the same order as before
+    let result = match p.world.pool() {
+        Some(pool) => pool.install(|| p.run()),
+        None => p.run(),
+    };
     p.observer.finish();
     result
 }

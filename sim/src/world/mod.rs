@@ -168,6 +168,12 @@ impl World {
         self.dt
     }
 
+    /// The world's thread pool (`None` on one thread). Code that steps the world many times
+    /// can run inside it ([`rayon::ThreadPool::install`]): each step then enters it directly.
+    pub fn pool(&self) -> Option<std::sync::Arc<rayon::ThreadPool>> {
+        self.pool.clone()
+    }
+
     /// Worker threads in use.
     pub fn threads(&self) -> usize {
         self.threads
