@@ -22,9 +22,9 @@
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 
-use super::angle::{fast_atan2, SELECT_MARGIN};
+use super::angle::{coarse_atan2, SELECT_MARGIN};
 use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
-use super::separation::facing_edges_separate;
+use super::separation::{chains_gap, facing_edges_gap};
 use super::shape::UnitPolygon;
 use std::f64::consts::PI;
 
@@ -95,8 +95,8 @@ pub const SMALL_POLYGON: usize = 8;
 /// angles: a vertex direction u_k is taken when u_k·d̂ ≥ cos β − margin (a window of at least
 /// β + margin), with cos β from the
 /// circle geometry; polygons of at most [`SMALL_POLYGON`] sides are used whole (brute-force
-/// support); for larger N the vertex nearest d̂ is found by
-/// [`fast_atan2`] (checked against its two neighbours) otherwise.
+/// support); for larger N the vertex nearest d̂ is found by a climb from the guess of
+/// [`coarse_atan2`].
 pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> Facing {
     let dirs = &p.unit.dirs;
     let n = dirs.len();
@@ -158,17 +158,26 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
         return full;
     }
     let (k0, best) = {
-        let x = fast_atan2(ly, lx) * (n as f64 / (2.0 * PI)) + (2 * n) as f64 + 0.5;
-        let mut k0 = x as usize; // in [n, 3n]: reduce without an integer division
-        while k0 >= n {
+        // guess the vertex nearest d̂ from its angle, then climb to the maximum of u_k·d̂: on a
+        // regular polygon it is unimodal in k, so the climb ends at the true maximum whatever
+        // the guess (which is off by one vertex only near the middle of an edge, for N < ~800)
+        let x = coarse_atan2(ly, lx) * (n as f64 / (2.0 * PI)) + (n as f64 + 0.5);
+        let mut k0 = x as usize; // in [n/2, 3n/2]
+        if k0 >= n {
             k0 -= n;
         }
         let mut best = dot(k0);
-        for k in [prev(k0), next(k0)] {
-            let v = dot(k);
-            if v > best {
-                best = v;
-                k0 = k;
+        loop {
+            let start = k0;
+            for k in [prev(start), next(start)] {
+                let v = dot(k);
+                if v > best {
+                    best = v;
+                    k0 = k;
+                }
+            }
+            if k0 == start {
+                break;
             }
         }
         (k0, best)
@@ -272,23 +281,42 @@ pub fn polygon_overlap_hinted(
     s: &mut Scratch,
     likely_overlap: bool,
 ) -> Option<Overlap> {
+    polygon_overlap_or_gap(a, b, s, likely_overlap).ok()
+}
+
+/// [`polygon_overlap_hinted`] that, for a pair found apart, returns a gap g ≥ 0 instead of
+/// nothing: a lower bound on the separation of A and B along some axis (the line of centres,
+/// for the circumcircles or the supports, or a facing-edge normal), i.e. the pair stays apart
+/// while the points of A and B move by less than g in total. For a pair found apart only by
+/// the clipping, the gap comes from the edges of the two chains ([`chains_gap`]; 0 if none
+/// separates, e.g. for whole polygons).
+#[inline]
+pub fn polygon_overlap_or_gap(
+    a: &PolygonRef<'_>,
+    b: &PolygonRef<'_>,
+    s: &mut Scratch,
+    likely_overlap: bool,
+) -> Result<Overlap, f64> {
     let dx = b.c[0] - a.c[0];
     let dy = b.c[1] - a.c[1];
     let d2 = dx * dx + dy * dy;
     let rsum = a.r + b.r;
     if d2 >= rsum * rsum {
-        return None;
+        return Err(d2.sqrt() - rsum);
     }
     let d = d2.sqrt();
     let fa = select_chain(a, [dx, dy], d, b.r);
     let fb = select_chain(b, [-dx, -dy], d, a.r);
     // separating axis along the line of centres
-    if fa.support + fb.support <= d {
-        return None;
+    let reach = fa.support + fb.support;
+    if reach <= d {
+        return Err(d - reach);
     }
     // separating axes along the facing edges (no false rejections, see `separation`)
-    if !likely_overlap && fa.has_edge && fb.has_edge && facing_edges_separate(a, &fa, b, &fb) {
-        return None;
+    if !likely_overlap && fa.has_edge && fb.has_edge {
+        if let Some(gap) = facing_edges_gap(a, &fa, b, &fb) {
+            return Err(gap);
+        }
     }
     let [w0, w1] = &mut s.work;
     build_fan(a, &fa, a.c, OWNER_A, w0);
@@ -303,13 +331,15 @@ pub fn polygon_overlap_hinted(
         if clip_by_line(cur, pa, pb, co[k], nxt) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {
-                return None;
+                return Err(chains_gap(a, &fa, b, &fb));
             }
         }
     }
-    let mut o = summarize(cur)?;
+    let Some(mut o) = summarize(cur) else {
+        return Err(chains_gap(a, &fa, b, &fb));
+    };
     o.centroid = [o.centroid[0] + a.c[0], o.centroid[1] + a.c[1]];
-    Some(o)
+    Ok(o)
 }
 
 #[cfg(test)]
@@ -344,6 +374,28 @@ mod tests {
                     .map(|v| v[0] * phi.cos() + v[1] * phi.sin())
                     .fold(f64::MIN, f64::max);
                 assert!((f.support - exact).abs() < 1e-12, "N={n} phi={phi}");
+            }
+        }
+    }
+
+    /// The nearest vertex is the brute-force maximum of u_k·d̂ also where the angle guess is
+    /// off by several vertices (N = 3000: pitch 2.1e-3 rad, guess error up to 1.5e-3 rad).
+    #[test]
+    fn nearest_vertex_is_exact_for_many_sides() {
+        for n in [9u32, 64, 257, 3000] {
+            let u = UnitPolygon::new(n);
+            let a = PolygonRef::new(&u, [0.0, 0.0], 1.0, 0.77);
+            for k in 0..997 {
+                let phi = 0.0063 * k as f64;
+                let f = select_chain(&a, [1.99 * phi.cos(), 1.99 * phi.sin()], 1.99, 1.0);
+                let local = phi - 0.77;
+                let dots: Vec<f64> = u
+                    .dirs
+                    .iter()
+                    .map(|d| d[0] * local.cos() + d[1] * local.sin())
+                    .collect();
+                let best = dots.iter().cloned().fold(f64::MIN, f64::max);
+                assert!(dots[f.nearest] >= best - 1e-15, "N={n} phi={phi}");
             }
         }
     }
