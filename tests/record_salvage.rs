@@ -109,3 +109,29 @@ fn garbage_never_panics() {
         }
     }
 }
+
+/// A process killed while a chunk is open leaves that chunk's header as first written (length
+/// u64::MAX, zero times); the diagnostic used to print "a chunk of 18446744073709551615 bytes"
+/// spanning "t = 0 .. 0 s".
+#[test]
+fn regression_unfinished_chunk_header_is_reported_as_being_written() {
+    let (dir, path) = tmp("full.mcap");
+    let s = write_sample(&path, Compression::Zstd, 6, 200);
+    let mut bytes = std::fs::read(&path).unwrap();
+    let chunks = frame_chunk_ends(&bytes);
+    // Make the 4th frame's chunk look unfinished and cut the file inside it.
+    let (start, end) = (chunks[3].0 as usize, chunks[3].1 as usize);
+    bytes[start + 1..start + 9].copy_from_slice(&u64::MAX.to_le_bytes());
+    bytes[start + 9..start + 25].fill(0);
+    let cut = dir.path().join("killed.mcap");
+    std::fs::write(&cut, &bytes[..(start + end) / 2]).unwrap();
+    let reader = RecordReader::open(&cut).unwrap();
+    let mut frames = reader.frames().unwrap();
+    let got: Vec<_> = frames.by_ref().filter_map(|f| f.ok()).collect();
+    assert_eq!(&got[..], &s.frames[..3]);
+    let d = frames.damage().last().unwrap();
+    assert_eq!(d.kind, DamageKind::Truncated);
+    assert_eq!(d.lost_time_ns, None);
+    let text = d.to_string();
+    assert!(text.contains("still being written") && !text.contains("18446744073709551615") && !text.contains(".. 0.000000 s"), "{text}");
+}

@@ -197,10 +197,18 @@ impl<'a> Scanner<'a> {
         let len = le_u64(&data[at + 1..at + 9]);
         if len > (data.len() - at - 9) as u64 {
             self.done = true;
-            let lost = (opcode == op::CHUNK && data.len() - at - 9 >= 16)
+            // A writer killed mid-chunk leaves the chunk header as it was first written: length
+            // u64::MAX and zero times, patched only when the chunk is closed.
+            let unfinished = opcode == op::CHUNK && len == u64::MAX;
+            let lost = (opcode == op::CHUNK && !unfinished && data.len() - at - 9 >= 16)
                 .then(|| (le_u64(&data[at + 9..]), le_u64(&data[at + 17..])));
-            let what = if opcode == op::CHUNK { "chunk" } else { "record" };
-            self.damage(DamageKind::Truncated, at, lost, false, format!("cut inside a {what} of {len} bytes"));
+            let detail = if unfinished {
+                "cut inside a chunk that was still being written (the process stopped before closing it)".to_string()
+            } else {
+                let what = if opcode == op::CHUNK { "chunk" } else { "record" };
+                format!("cut inside a {what} of {len} bytes")
+            };
+            self.damage(DamageKind::Truncated, at, lost, false, detail);
             return false;
         }
         let body = &data[at + 9..at + 9 + len as usize];
