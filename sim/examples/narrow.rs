@@ -15,6 +15,11 @@ use std::time::Instant;
 
 /// CPU time of this thread [s] (`/proc/thread-self/schedstat`, ns; wall time elsewhere): the
 /// machine is shared, so wall time overstates the cost.
+/// Grain `k` as a polygon reference.
+fn polygon(g: &Grains, k: usize) -> PolygonRef<'_> {
+    PolygonRef { c: [g.pos[k][0], g.pos[k][1]], r: g.radius[k], theta: g.theta[k], cs: [g.pos[k][2], g.pos[k][3]], unit: &g.shapes[g.shape[k] as usize] }
+}
+
 fn cpu_now() -> f64 {
     std::fs::read_to_string("/proc/thread-self/schedstat")
         .ok()
@@ -60,14 +65,7 @@ fn main() {
     let mut s = Scratch::default();
     for p in &nl.pairs {
         let (i, j) = (p.i as usize, p.j as usize);
-        let mk = |k: usize| PolygonRef {
-            c: [g.pos[k][0], g.pos[k][1]],
-            r: g.radius[k],
-            theta: g.theta[k],
-            cs: [g.pos[k][2], g.pos[k][3]],
-            unit: &g.shapes[g.shape[k] as usize],
-        };
-        let (a, b) = (mk(i), mk(j));
+        let (a, b) = (polygon(&g, i), polygon(&g, j));
         let (dx, dy) = (b.c[0] - a.c[0], b.c[1] - a.c[1]);
         let d = (dx * dx + dy * dy).sqrt();
         if d >= a.r + b.r {
@@ -127,14 +125,7 @@ fn main() {
         .iter()
         .map(|p| {
             let (i, j) = (p.i as usize, p.j as usize);
-            let mk = |k: usize| PolygonRef {
-                c: [g.pos[k][0], g.pos[k][1]],
-                r: g.radius[k],
-                theta: g.theta[k],
-                cs: [g.pos[k][2], g.pos[k][3]],
-                unit: &g.shapes[g.shape[k] as usize],
-            };
-            let (a, b) = (mk(i), mk(j));
+            let (a, b) = (polygon(&g, i), polygon(&g, j));
             let (dx, dy) = (b.c[0] - a.c[0], b.c[1] - a.c[1]);
             let d = (dx * dx + dy * dy).sqrt();
             if d >= a.r + b.r {

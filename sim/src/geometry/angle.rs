@@ -15,30 +15,13 @@ pub const SELECT_MARGIN: f64 = 1e-3;
 /// [0, 1] and the usual octant reduction.
 #[inline]
 pub fn fast_atan2(y: f64, x: f64) -> f64 {
-    let ax = x.abs();
-    let ay = y.abs();
-    let (mn, mx) = if ax < ay { (ax, ay) } else { (ay, ax) };
-    if mx == 0.0 {
-        return 0.0;
-    }
-    let a = mn / mx;
-    let s = a * a;
-    let mut r = a
-        * (0.999_977_26
+    octant_atan2(y, x, |a| {
+        let s = a * a;
+        a * (0.999_977_26
             + s * (-0.332_623_47
                 + s * (0.193_543_46
-                    + s * (-0.116_432_87 + s * (0.052_653_32 - s * 0.011_721_20)))));
-    if ay > ax {
-        r = 0.5 * PI - r;
-    }
-    if x < 0.0 {
-        r = PI - r;
-    }
-    if y < 0.0 {
-        -r
-    } else {
-        r
-    }
+                    + s * (-0.116_432_87 + s * (0.052_653_32 - s * 0.011_721_20)))))
+    })
 }
 
 /// atan2(y, x) to within 2e-3 rad, in [−π, π]: the octant reduction of [`fast_atan2`] with
@@ -48,14 +31,21 @@ pub fn fast_atan2(y: f64, x: f64) -> f64 {
 /// dependency chain of 3 instead of 6 multiply-adds after the division).
 #[inline]
 pub fn coarse_atan2(y: f64, x: f64) -> f64 {
+    octant_atan2(y, x, |a| 0.25 * PI * a - a * (a - 1.0) * (0.2447 + 0.0663 * a))
+}
+
+/// The octant reduction shared by [`fast_atan2`] and [`coarse_atan2`]: `atan01` approximates
+/// atan on [0, 1]; it is applied to min(|x|, |y|)/max(|x|, |y|) and the result is reflected
+/// into the octant of (x, y). 0 at the origin.
+#[inline(always)]
+fn octant_atan2(y: f64, x: f64, atan01: impl Fn(f64) -> f64) -> f64 {
     let ax = x.abs();
     let ay = y.abs();
     let (mn, mx) = if ax < ay { (ax, ay) } else { (ay, ax) };
     if mx == 0.0 {
         return 0.0;
     }
-    let a = mn / mx;
-    let mut r = 0.25 * PI * a - a * (a - 1.0) * (0.2447 + 0.0663 * a);
+    let mut r = atan01(mn / mx);
     if ay > ax {
         r = 0.5 * PI - r;
     }
