@@ -78,8 +78,8 @@ fn config_file_then_flags() {
     assert_eq!((c.seed, c.grains.sides, c.grains.count), (6, 5, 70));
 }
 
-#[test]
-fn ctrl_c_stops_the_run_and_finishes_the_file() {
+/// Interrupt a `tiny` run with `signal` after 1.5 s: it stops, says so, and finishes the file.
+fn signal_stops_the_run_and_finishes_the_file(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("int.mcap");
     let child = Command::new(env!("CARGO_BIN_EXE_sim"))
@@ -88,16 +88,29 @@ fn ctrl_c_stops_the_run_and_finishes_the_file() {
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(1500));
-    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let killed = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
     assert!(killed.success());
     let o = child.wait_with_output().unwrap();
     let e = stderr(&o);
-    assert!(!o.status.success(), "an interrupted run exits non-zero: {e}");
-    assert!(e.contains("interrupted") && e.contains("was finished"), "{e}");
+    assert!(!o.status.success(), "{signal}: an interrupted run exits non-zero: {e}");
+    assert!(e.contains("interrupted") && e.contains("was finished"), "{signal}: {e}");
     let reader = quadron::load::RecordReader::open(&out).expect("finished file opens");
     assert_eq!(reader.run().writer, "sim");
-    assert!(reader.frames().unwrap().count() >= 1);
+    let mut frames = reader.frames().unwrap();
+    assert!(frames.by_ref().count() >= 1);
+    assert!(frames.damage().is_empty(), "{signal}: the file was finished, not cut: {:?}", frames.damage());
     assert!(reader.stats().count() >= 1);
+}
+
+#[test]
+fn ctrl_c_stops_the_run_and_finishes_the_file() {
+    signal_stops_the_run_and_finishes_the_file("-INT");
+}
+
+/// Slurm sends SIGTERM on `scancel` and at the time limit (then SIGKILL after KillWait).
+#[test]
+fn sigterm_stops_the_run_and_finishes_the_file() {
+    signal_stops_the_run_and_finishes_the_file("-TERM");
 }
 
 #[test]

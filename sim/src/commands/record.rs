@@ -1,9 +1,9 @@
 //! `sim record`: build and validate the effective config, run the protocol and record it.
 //!
 //! The config is rejected before anything runs (and before the output file is touched).
-//! An existing `--out` is refused without `--force`. Ctrl-C, an instability or a step cap
-//! stop the run; the file is finished on every path and keeps everything written up to then,
-//! and the command exits non-zero.
+//! An existing `--out` is refused without `--force`. Ctrl-C (or SIGTERM, SIGHUP: Slurm's
+//! `scancel` and time limit), an instability or a step cap stop the run; the file is finished
+//! on every path and keeps everything written up to then, and the command exits non-zero.
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -69,7 +69,7 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
     }
 }
 
-/// The Ctrl-C flag, cleared. The handler is installed once per process (the `ctrlc` crate
+/// The stop flag (Ctrl-C, SIGTERM, SIGHUP), cleared. The handler is installed once per process (the `ctrlc` crate
 /// allows only one), so several runs in one process share it.
 fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
@@ -80,7 +80,7 @@ fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     let flag = Arc::new(AtomicBool::new(false));
     let handler_flag = Arc::clone(&flag);
     ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed))
-        .context("cannot install the Ctrl-C handler")?;
+        .context("cannot install the Ctrl-C / SIGTERM handler")?;
     let _ = FLAG.set(Arc::clone(&flag));
     Ok(flag)
 }
