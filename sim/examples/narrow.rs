@@ -6,7 +6,7 @@
 use quadron_sim::bench::{bench_world, load_scene, BENCH_RELAX_MAX_STEPS, BENCH_RELAX_TARGET};
 use quadron_sim::geometry::overlap::{select_chain, Chain};
 use quadron_sim::geometry::separation::facing_edges_separate;
-use quadron_sim::geometry::{polygon_overlap, PolygonRef, Scratch};
+use quadron_sim::geometry::{polygon_overlap, Scratch};
 use quadron_sim::world::grains::Grains;
 use quadron_sim::world::neighbors::NeighborList;
 use quadron_sim::world::pairs::{compute_pair, compute_pair_certified};
@@ -15,11 +15,6 @@ use std::time::Instant;
 
 /// CPU time of this thread [s] (`/proc/thread-self/schedstat`, ns; wall time elsewhere): the
 /// machine is shared, so wall time overstates the cost.
-/// Grain `k` as a polygon reference.
-fn polygon(g: &Grains, k: usize) -> PolygonRef<'_> {
-    PolygonRef { c: [g.pos[k][0], g.pos[k][1]], r: g.radius[k], theta: g.theta[k], cs: [g.pos[k][2], g.pos[k][3]], unit: &g.shapes[g.shape[k] as usize] }
-}
-
 fn cpu_now() -> f64 {
     std::fs::read_to_string("/proc/thread-self/schedstat")
         .ok()
@@ -65,7 +60,7 @@ fn main() {
     let mut s = Scratch::default();
     for p in &nl.pairs {
         let (i, j) = (p.i as usize, p.j as usize);
-        let (a, b) = (polygon(&g, i), polygon(&g, j));
+        let (a, b) = (g.polygon(i), g.polygon(j));
         let (dx, dy) = (b.c[0] - a.c[0], b.c[1] - a.c[1]);
         let d = (dx * dx + dy * dy).sqrt();
         if d >= a.r + b.r {
@@ -125,7 +120,7 @@ fn main() {
         .iter()
         .map(|p| {
             let (i, j) = (p.i as usize, p.j as usize);
-            let (a, b) = (polygon(&g, i), polygon(&g, j));
+            let (a, b) = (g.polygon(i), g.polygon(j));
             let (dx, dy) = (b.c[0] - a.c[0], b.c[1] - a.c[1]);
             let d = (dx * dx + dy * dy).sqrt();
             if d >= a.r + b.r {
@@ -156,14 +151,7 @@ fn main() {
         let mut hits = 0usize;
         for _ in 0..reps {
             for &(i, j) in &sel {
-                let mk = |k: usize| PolygonRef {
-                    c: [g.pos[k][0], g.pos[k][1]],
-                    r: g.radius[k],
-                    theta: g.theta[k],
-                    cs: [g.pos[k][2], g.pos[k][3]],
-                    unit: &g.shapes[g.shape[k] as usize],
-                };
-                hits += polygon_overlap(&mk(i), &mk(j), &mut s).is_some() as usize;
+                hits += polygon_overlap(&g.polygon(i), &g.polygon(j), &mut s).is_some() as usize;
             }
         }
         let _wall = t.elapsed().as_secs_f64();

@@ -13,7 +13,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::panel::{draw_series, finite_range, Series};
-use super::style::{self, colour, FONT};
+use super::style::{self, colour, trim, FONT};
 use super::FigError;
 
 /// Figure width [px]: text sizes below are chosen for this width printed at 8.5 cm.
@@ -275,11 +275,6 @@ pub fn draw_facets(out: &Path, f: &Facets) -> Result<usize, FigError> {
     }
     root.present().map_err(FigError::plot)?;
     Ok(drawn)
-}
-
-/// "0.10" → "0.1", "2.50" → "2.5", "3.0" → "3".
-fn trim(s: String) -> String {
-    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
 
 /// As many nice linear ticks as fit `pw` px with their labels apart (at most 5); a label that

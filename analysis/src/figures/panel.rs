@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::style::{self, colour, FONT};
+use super::style::{self, colour, trim, FONT};
 use super::FigError;
 
 /// A chart with f64 axes.
@@ -128,9 +128,6 @@ pub fn draw_series<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, s: &S
     Ok(true)
 }
 
-fn trim(s: String) -> String {
-    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
-}
 
 /// Draw one panel on an area; returns the number of series drawn.
 pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<usize, FigError> {

@@ -51,7 +51,11 @@ pub fn tick(v: f64) -> String {
         return "0".into();
     }
     let d = (2 - v.abs().log10().floor() as i32 - 1).clamp(0, 6) as usize;
-    let s = format!("{v:.d$}");
+    trim(format!("{v:.d$}"))
+}
+
+/// Drop trailing zeros of a decimal label: "0.10" → "0.1", "3.0" → "3".
+pub fn trim(s: String) -> String {
     if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
 

@@ -7,7 +7,7 @@
 
 use super::config::{GrainInit, MaterialParams};
 use crate::geometry::angle::wrap_angle;
-use crate::geometry::{polygon_area, polygon_inertia, UnitPolygon};
+use crate::geometry::{polygon_area, polygon_inertia, PolygonRef, UnitPolygon};
 
 /// All grains of a world (index = grain id).
 #[derive(Clone, Debug, Default)]
@@ -39,6 +39,14 @@ pub struct Grains {
 }
 
 impl Grains {
+    /// Grain `k` as a polygon for the overlap geometry: centre, circum-radius, orientation,
+    /// its cached (cos θ, sin θ) and its unit shape.
+    #[inline]
+    pub fn polygon(&self, k: usize) -> PolygonRef<'_> {
+        let p = self.pos[k];
+        PolygonRef { c: [p[0], p[1]], r: self.radius[k], theta: self.theta[k], cs: [p[2], p[3]], unit: &self.shapes[self.shape[k] as usize] }
+    }
+
     /// Create grains at rest from their descriptions (already validated).
     pub fn new(init: &[GrainInit], params: &MaterialParams) -> Grains {
         let mut g = Grains::default();

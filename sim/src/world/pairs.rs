@@ -18,7 +18,7 @@ use crate::contact::{characteristic_length, cundall_strack, normal_force, Materi
 /// area law needs it).
 pub const TANGENTIAL_DAMPING_RATIO: f64 = DEFAULT_TANGENTIAL_DAMPING_RATIO;
 use crate::geometry::overlap::polygon_overlap_or_gap;
-use crate::geometry::{PolygonRef, Scratch};
+use crate::geometry::Scratch;
 
 /// Mark a pair as not in contact and drop its history.
 #[inline]
@@ -116,20 +116,7 @@ fn evaluate(
         }
         return 0.0;
     }
-    let a = PolygonRef {
-        c: [pi[0], pi[1]],
-        r: ri,
-        theta: g.theta[i],
-        cs: [pi[2], pi[3]],
-        unit: &g.shapes[g.shape[i] as usize],
-    };
-    let b = PolygonRef {
-        c: [pj[0], pj[1]],
-        r: rj,
-        theta: g.theta[j],
-        cs: [pj[2], pj[3]],
-        unit: &g.shapes[g.shape[j] as usize],
-    };
+    let (a, b) = (g.polygon(i), g.polygon(j));
     // a contact of the last step almost always persists: skip the separation pre-test for it
     let o = match polygon_overlap_or_gap(&a, &b, s, slot.active) {
         Ok(o) => o,
