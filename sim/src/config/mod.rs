@@ -157,9 +157,10 @@ pub struct ServoConfig {
     /// v_max during shear [m/s]: must exceed the side walls' outward speed
     /// ≈ v_y·w/(2h) plus dilatancy.
     pub shear_max_velocity: f64,
-    /// Integral time τ_i of the side walls' pressure hold during shear [s]: the servo target
-    /// T follows dT/dt = −(P − P0)/τ_i, removing the proportional servo's lag behind moving
-    /// walls (see `quadron_sim::protocol::servo`).
+    /// Integral time τ_i of the walls' pressure hold [s] (left, right and top walls during
+    /// compression and relaxation, the side walls during shear): the servo target T follows
+    /// dT/dt = −(P − P0)/τ_i, removing the proportional servo's lag behind moving walls
+    /// (see `quadron_sim::protocol::servo`).
     pub integral_time: f64,
 }
 

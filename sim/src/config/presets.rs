@@ -46,9 +46,14 @@
 //! * Relaxation: the paper relaxed to a pressure fluctuation of 1e-14 (machine precision).
 //!   The practical defaults are 1e-3 (`paper`), 3e-3 (`quick`), 1e-2 (`tiny`) over a window
 //!   of steps, plus every wall's mean within `pressure_tolerance` of P0.
-//! * Servo: α = 0.05; v_max 10–20 mm/s while compressing (the walls close gently on the
-//!   pile), 0.1–0.5 m/s during shear (side walls must follow dilatancy bursts); integral time
-//!   τ_i = 5 ms for the side walls' pressure hold during shear.
+//! * Servo: α = 0.05; v_max 50 mm/s (`paper`) and 20 mm/s (`quick`, `tiny`) while
+//!   compressing, 0.1–0.5 m/s during shear (side walls must follow dilatancy bursts); integral
+//!   time τ_i = 5 ms for the walls' pressure hold (`crate::protocol::servo`). When gravity is
+//!   switched off the frictionless pile unjams: it densifies from φ ≈ 0.80 to ≈ 0.87 before
+//!   it bears P0, so the walls first close through it at v_max at a pressure near 0, and the
+//!   servo slows them once it has jammed. In the `paper` domain with 600 grains, v_max = 10 mm/s
+//!   spent 320 000 steps on that approach, 50 mm/s 60 000, and the final packing fraction was
+//!   the same (0.869 and 0.872).
 
 use super::{
     DepositConfig, DomainConfig, GrainsConfig, IsotropicConfig, MaterialConfig, RecordingConfig,
@@ -143,7 +148,7 @@ fn paper() -> SimConfig {
             relax_max_steps: 2_000_000,
         },
         shear: ShearConfig { top_velocity: 0.01, strain_max: 0.16, max_steps: 6_000_000 },
-        servo: ServoConfig { relaxation: SERVO_RELAXATION, compress_max_velocity: 0.01, shear_max_velocity: 0.1, integral_time: 0.005 },
+        servo: ServoConfig { relaxation: SERVO_RELAXATION, compress_max_velocity: 0.05, shear_max_velocity: 0.1, integral_time: 0.005 },
         recording: RecordingConfig {
             frame_strain_step: 1e-3,
             stats_interval: 1e-3,

@@ -6,10 +6,13 @@
 //!    gravity on, walls fixed, until E_k/N_g < `deposit.kinetic_energy_per_grain` (not before
 //!    the free-fall time √(2·height/g));
 //! 2. **compress** — gravity off, γ back to `material.damping`; the lid is lowered to just
-//!    above the pile; left, right and top walls `Servo{P0}` (speed ≤ `servo.compress_max_velocity`)
-//!    until every wall pressure is within `isotropic.pressure_tolerance`·P0 of P0;
-//! 3. **relax** — same walls, until over a window of `isotropic.fluctuation_window` steps every
-//!    wall pressure fluctuates by at most `isotropic.fluctuation_tolerance`·P0;
+//!    above the pile; left, right and top walls `Servo{T}` (speed ≤ `servo.compress_max_velocity`)
+//!    with the targets T integrated so that the walls hold P0 while the pile creeps ([`servo`];
+//!    the side walls share one target) until every wall pressure is within
+//!    `isotropic.pressure_tolerance`·P0 of P0;
+//! 3. **relax** — same walls and targets, until over a window of
+//!    `isotropic.fluctuation_window` steps every wall pressure fluctuates by at most
+//!    `isotropic.fluctuation_tolerance`·P0;
 //! 4. **shear** — μ on, top wall `Velocity(−v_y)`, side walls `Servo{T}` until
 //!    ε = (h0 − h)/h0 ≥ ε_max, with the servo targets T integrated so the measured side-wall
 //!    pressure stays at P0 ([`servo`]);

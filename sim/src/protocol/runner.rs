@@ -13,7 +13,7 @@ use quadron::model::{Frame, Phase, Wall};
 use super::messages::{fill_frame, run_message, stats_message, walls_message, StrainRef};
 use super::phases::{all_within, deposit_done, deposit_min_time, pressures, RelaxWindow};
 use super::progress::{phase_name, Observer, Snapshot};
-use super::servo::SideWallHold;
+use super::servo::{PressureHold, ISOTROPIC, SIDES};
 use super::outcome::{ProtocolError, Summary};
 use super::sink::RecordSink;
 use super::{generate::generate_grains, world_config};
@@ -123,11 +123,12 @@ impl Protocol<'_> {
         if lid < self.world.wall_position(Wall::Top) {
             self.world.set_wall_position(Wall::Top, lid);
         }
-        for w in [Wall::Left, Wall::Right, Wall::Top] {
-            self.world.set_wall_control(w, WallControl::Servo { pressure: p0 });
-        }
+        // the servos' targets integrate the pressure error (see `servo`), so that the walls
+        // hold P0 while the pile creeps
+        let mut hold = PressureHold::new(&mut self.world, ISOTROPIC, p0, cfg.servo.integral_time);
         let tol = cfg.isotropic.pressure_tolerance;
         self.phase(Phase::Compress, cfg.isotropic.compress_max_steps, "isotropic.compress_max_steps", |p, _| {
+            hold.update(&mut p.world);
             all_within(&pressures(&p.world), p0, tol)
         })?;
 
@@ -135,6 +136,7 @@ impl Protocol<'_> {
         let mut window = RelaxWindow::new(cfg.isotropic.fluctuation_window, p0);
         let ftol = cfg.isotropic.fluctuation_tolerance;
         self.phase(Phase::Relax, cfg.isotropic.relax_max_steps, "isotropic.relax_max_steps", |p, _| {
+            hold.update(&mut p.world);
             window.push(pressures(&p.world)).is_some_and(|r| r.settled(ftol, tol))
         })?;
 
@@ -147,7 +149,7 @@ impl Protocol<'_> {
             max_velocity: cfg.servo.shear_max_velocity,
         });
         self.world.set_wall_control(Wall::Top, WallControl::Velocity(-cfg.shear.top_velocity));
-        let mut hold = SideWallHold::new(&mut self.world, p0, cfg.servo.integral_time);
+        let mut hold = PressureHold::new(&mut self.world, SIDES, p0, cfg.servo.integral_time);
         let de = cfg.recording.frame_strain_step;
         let emax = cfg.shear.strain_max;
         let mut next_k: u64 = 1;
