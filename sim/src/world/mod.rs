@@ -17,6 +17,7 @@ pub mod output;
 pub mod pairs;
 pub mod relax;
 pub mod step;
+pub mod team;
 pub mod walls;
 
 pub use config::{
@@ -61,9 +62,8 @@ pub struct World {
     servo: ServoParams,
     limits: StabilityLimits,
     threads: usize,
-    /// The local pool (threads > 1); shared so that [`World::step`] can enter it while
-    /// borrowing the world mutably.
-    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
+    /// The worker team of the parallel loops (threads > 1).
+    team: Option<team::Team>,
     grain_partials: Vec<BlockPartial>,
     pair_partials: Vec<BlockPartial>,
 }
@@ -107,16 +107,11 @@ impl World {
         } else {
             cfg.threads
         };
-        let pool = if threads > 1 {
-            Some(std::sync::Arc::new(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| SimError::ThreadPool {
-                        threads,
-                        message: e.to_string(),
-                    })?,
-            ))
+        let team = if threads > 1 {
+            Some(team::Team::new(threads).map_err(|e| SimError::ThreadPool {
+                threads,
+                message: e.to_string(),
+            })?)
         } else {
             None
         };
@@ -141,7 +136,7 @@ impl World {
             servo: ServoParams::default(),
             limits: StabilityLimits::default(),
             threads,
-            pool,
+            team,
             grain_partials: Vec::new(),
             pair_partials: Vec::new(),
         };
@@ -166,12 +161,6 @@ impl World {
     /// Time step Δt [s].
     pub fn dt(&self) -> f64 {
         self.dt
-    }
-
-    /// The world's thread pool (`None` on one thread). Code that steps the world many times
-    /// can run inside it ([`rayon::ThreadPool::install`]): each step then enters it directly.
-    pub fn pool(&self) -> Option<std::sync::Arc<rayon::ThreadPool>> {
-        self.pool.clone()
     }
 
     /// Worker threads in use.
