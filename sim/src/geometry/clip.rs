@@ -94,33 +94,29 @@ pub fn clip_by_line(
     if !any_out {
         return false;
     }
-    dst.ensure(n + 2);
-    let (dx, dy, dq) = (&mut dst.x[..n + 2], &mut dst.y[..n + 2], &mut dst.o[..n + 2]);
+    // Branch-free: at every edge (p, q) the vertex p is written and kept if inside, then the
+    // crossing point is written and kept if the edge crosses the line (labelled `owner` when
+    // leaving, p's label when entering). The inside/outside pattern is data, so branches on it
+    // would be mispredicted about once per clip; the discarded writes land in the slot that
+    // the next kept vertex overwrites (room for 2n: every edge could keep two).
+    dst.ensure(2 * n);
+    let (dx, dy, dq) = (&mut dst.x[..2 * n], &mut dst.y[..2 * n], &mut dst.o[..2 * n]);
     let side = &src.side[..n];
     let mut w = 0;
     for k in 0..n {
         let k1 = if k + 1 == n { 0 } else { k + 1 };
         let (sp, sq) = (side[k], side[k1]);
         let (px, py, lab) = (sx[k], sy[k], so[k]);
-        if sp >= 0.0 {
-            dx[w] = px;
-            dy[w] = py;
-            dq[w] = lab;
-            w += 1;
-            if sq < 0.0 {
-                let f = sp / (sp - sq);
-                dx[w] = px + f * (sx[k1] - px);
-                dy[w] = py + f * (sy[k1] - py);
-                dq[w] = owner;
-                w += 1;
-            }
-        } else if sq >= 0.0 {
-            let f = sp / (sp - sq);
-            dx[w] = px + f * (sx[k1] - px);
-            dy[w] = py + f * (sy[k1] - py);
-            dq[w] = lab;
-            w += 1;
-        }
+        let p_in = sp >= 0.0;
+        dx[w] = px;
+        dy[w] = py;
+        dq[w] = lab;
+        w += p_in as usize;
+        let f = sp / (sp - sq);
+        dx[w] = px + f * (sx[k1] - px);
+        dy[w] = py + f * (sy[k1] - py);
+        dq[w] = if p_in { owner } else { lab };
+        w += (p_in != (sq >= 0.0)) as usize;
     }
     dst.len = w;
     true

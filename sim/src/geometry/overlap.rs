@@ -18,7 +18,9 @@
 //! m = [`super::angle::SELECT_MARGIN`] making it conservative against rounding; a separating-axis
 //! test along the line of centres (the supports of both polygons) rejects most near misses
 //! before any clipping, and the normals of the edges at the two facing vertices
-//! ([`super::separation`]) reject nearly all the remaining pairs that are apart.
+//! ([`super::separation`]) reject nearly all the remaining pairs that are apart. A clip line
+//! of B that A's whole circumcircle lies inside (for hexagons in contact, the edges turned
+//! away from A: about half of them) cannot cut A and is skipped on one cross product.
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 
@@ -216,6 +218,13 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
     }
 }
 
+/// Relative margin on r_A² in the skip of a clip line that A's circumcircle lies inside: the
+/// skipped clip must be a no-op also in rounded arithmetic. Rounding moves the clip sides of
+/// A's vertices by a few 1e-16 of |e|·r_A, the incrementally rotated frame (cos θ, sin θ) may
+/// drift from unit length by ~1e-16 per step between neighbour-list rebuilds; 1e-6 covers
+/// both with room and still skips every line that is not near A.
+const CLIP_SKIP_MARGIN: f64 = 1e-6;
+
 /// Write the fan (or the whole polygon) of `p` into `out`, in coordinates relative to `origin`,
 /// labelling real edges with `owner`.
 fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &mut ClipPoly) {
@@ -231,16 +240,18 @@ fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &
             // come first when this polygon supplies the clip lines
             out.ensure(n);
             let start = if f.nearest == 0 { n - 1 } else { f.nearest - 1 };
-            let (xs, ys) = (&mut out.x[..n], &mut out.y[..n]);
-            // vertices start..n, then 0..start
-            let (head, tail) = (n - start, start);
-            for ((x, y), u) in xs[..head].iter_mut().zip(&mut ys[..head]).zip(&dirs[start..]) {
-                (*x, *y) = vertex(u);
+            let (xs, ys, os) = (&mut out.x[..n], &mut out.y[..n], &mut out.o[..n]);
+            // vertices start..n, then 0..start: one loop of fixed length N with a wrapped
+            // index (two loops split at `start` would end at an unpredictable count)
+            let mut k = start;
+            for ((x, y), o) in xs.iter_mut().zip(ys.iter_mut()).zip(os.iter_mut()) {
+                (*x, *y) = vertex(&dirs[k]);
+                *o = owner;
+                k += 1;
+                if k == n {
+                    k = 0;
+                }
             }
-            for ((x, y), u) in xs[head..].iter_mut().zip(&mut ys[head..]).zip(&dirs[..tail]) {
-                (*x, *y) = vertex(u);
-            }
-            out.o[..n].fill(owner);
             out.len = n;
         }
         Chain::Range { start, edges } => {
@@ -324,10 +335,17 @@ pub fn polygon_overlap_or_gap(
     let m = s.clip.len;
     let (cx, cy, co) = (&s.clip.x[..m], &s.clip.y[..m], &s.clip.o[..m]);
     let (mut cur, mut nxt) = (w0, w1);
+    // the clipped polygon always lies in A, i.e. within r_A of A's centre (the origin here)
+    let reach2 = a.r * a.r * (1.0 + CLIP_SKIP_MARGIN);
     for k in 0..m {
         let k1 = if k + 1 == m { 0 } else { k + 1 };
         let pa = [cx[k], cy[k]];
         let pb = [cx[k1], cy[k1]];
+        let (ex, ey) = (pb[0] - pa[0], pb[1] - pa[1]);
+        let centre_side = ey * pa[0] - ex * pa[1];
+        if centre_side > 0.0 && centre_side * centre_side > (ex * ex + ey * ey) * reach2 {
+            continue; // the whole disc of A lies inside this clip line: a no-op clip
+        }
         if clip_by_line(cur, pa, pb, co[k], nxt) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {

@@ -41,7 +41,7 @@ pub struct Grains {
 impl Grains {
     /// Grain `k` as a polygon for the overlap geometry: centre, circum-radius, orientation,
     /// its cached (cos θ, sin θ) and its unit shape.
-    #[inline]
+    #[inline(always)]
     pub fn polygon(&self, k: usize) -> PolygonRef<'_> {
         let p = self.pos[k];
         PolygonRef { c: [p[0], p[1]], r: self.radius[k], theta: self.theta[k], cs: [p[2], p[3]], unit: &self.shapes[self.shape[k] as usize] }
