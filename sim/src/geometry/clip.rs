@@ -72,7 +72,10 @@ impl ClipPoly {
 /// Clip `src` by the closed half-plane left of the directed line a→b (the inside of a
 /// counter-clockwise clip polygon), writing into `dst`; `owner` labels the new edges that run
 /// along the clip line. Returns false (and leaves `dst` untouched) when no vertex of `src` lies
-/// outside, i.e. when the clip is a no-op.
+/// outside, i.e. when the clip is a no-op. With `branch_free` the output loop does not branch
+/// on the inside/outside pattern (it pays where that pattern is unpredictable, clipping whole
+/// polygons; the short fans of many-sided polygons clip faster with the plain loop). Both
+/// loops compute the same points with the same operations.
 #[inline]
 pub fn clip_by_line(
     src: &mut ClipPoly,
@@ -80,6 +83,7 @@ pub fn clip_by_line(
     b: [f64; 2],
     owner: u8,
     dst: &mut ClipPoly,
+    branch_free: bool,
 ) -> bool {
     let n = src.len;
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
@@ -93,6 +97,38 @@ pub fn clip_by_line(
     }
     if !any_out {
         return false;
+    }
+    if !branch_free {
+        dst.ensure(n + 2);
+        let (dx, dy, dq) = (&mut dst.x[..n + 2], &mut dst.y[..n + 2], &mut dst.o[..n + 2]);
+        let side = &src.side[..n];
+        let mut w = 0;
+        for k in 0..n {
+            let k1 = if k + 1 == n { 0 } else { k + 1 };
+            let (sp, sq) = (side[k], side[k1]);
+            let (px, py, lab) = (sx[k], sy[k], so[k]);
+            if sp >= 0.0 {
+                dx[w] = px;
+                dy[w] = py;
+                dq[w] = lab;
+                w += 1;
+                if sq < 0.0 {
+                    let f = sp / (sp - sq);
+                    dx[w] = px + f * (sx[k1] - px);
+                    dy[w] = py + f * (sy[k1] - py);
+                    dq[w] = owner;
+                    w += 1;
+                }
+            } else if sq >= 0.0 {
+                let f = sp / (sp - sq);
+                dx[w] = px + f * (sx[k1] - px);
+                dy[w] = py + f * (sy[k1] - py);
+                dq[w] = lab;
+                w += 1;
+            }
+        }
+        dst.len = w;
+        return true;
     }
     // Branch-free: at every edge (p, q) the vertex p is written and kept if inside, then the
     // crossing point is written and kept if the edge crosses the line (labelled `owner` when
@@ -242,11 +278,47 @@ mod tests {
             [0.25, 0.0],
             [0.25, 1.0],
             OWNER_B,
-            &mut d
+            &mut d,
+            true
         ));
         let o = summarize(&d).unwrap();
         assert!((o.area - 0.25).abs() < 1e-15);
         assert!((o.centroid[0] - 0.125).abs() < 1e-15 && (o.centroid[1] - 0.5).abs() < 1e-15);
+    }
+
+    /// The branch-free and the plain output loop produce the same polygon to the bit.
+    #[test]
+    fn both_clip_loops_agree() {
+        let mut s = 0x853c49e6748fea9bu64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for case in 0..2000 {
+            let n = 3 + case % 9;
+            let v: Vec<[f64; 2]> = (0..n)
+                .map(|k| {
+                    let t = 2.0 * std::f64::consts::PI * k as f64 / n as f64 + 0.3 * rnd();
+                    [t.cos() + 0.01 * rnd(), t.sin() + 0.01 * rnd()]
+                })
+                .collect();
+            let (a, b) = ([rnd(), rnd()], [rnd(), rnd()]);
+            let mut src = poly(&v, (case % 3) as u8);
+            let (mut d1, mut d2) = (ClipPoly::default(), ClipPoly::default());
+            let c1 = clip_by_line(&mut src, a, b, OWNER_B, &mut d1, true);
+            let c2 = clip_by_line(&mut src, a, b, OWNER_B, &mut d2, false);
+            assert_eq!(c1, c2);
+            let m = d1.len;
+            assert_eq!(m, d2.len);
+            for k in 0..m {
+                assert_eq!(
+                    (d1.x[k].to_bits(), d1.y[k].to_bits(), d1.o[k]),
+                    (d2.x[k].to_bits(), d2.y[k].to_bits(), d2.o[k])
+                );
+            }
+        }
     }
 
     #[test]
@@ -258,7 +330,8 @@ mod tests {
             [2.0, -1.0],
             [2.0, 3.0],
             OWNER_B,
-            &mut d
+            &mut d,
+            true
         ));
     }
 

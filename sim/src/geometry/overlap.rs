@@ -18,9 +18,10 @@
 //! m = [`super::angle::SELECT_MARGIN`] making it conservative against rounding; a separating-axis
 //! test along the line of centres (the supports of both polygons) rejects most near misses
 //! before any clipping, and the normals of the edges at the two facing vertices
-//! ([`super::separation`]) reject nearly all the remaining pairs that are apart. A clip line
-//! of B that A's whole circumcircle lies inside (for hexagons in contact, the edges turned
-//! away from A: about half of them) cannot cut A and is skipped on one cross product.
+//! ([`super::separation`]) reject nearly all the remaining pairs that are apart. When B is
+//! used whole, a clip line of B that A's whole circumcircle lies inside (for hexagons in
+//! contact, the edges turned away from A: about half of them) cannot cut A and is skipped on
+//! one cross product.
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 
@@ -335,7 +336,10 @@ pub fn polygon_overlap_or_gap(
     let m = s.clip.len;
     let (cx, cy, co) = (&s.clip.x[..m], &s.clip.y[..m], &s.clip.o[..m]);
     let (mut cur, mut nxt) = (w0, w1);
-    // the clipped polygon always lies in A, i.e. within r_A of A's centre (the origin here)
+    // the clipped polygon always lies in A, i.e. within r_A of A's centre (the origin here);
+    // only whole polygons B have edges turned away from A (a fan's few edges face A), and
+    // only whole polygons A have an unpredictable inside/outside pattern (`clip_by_line`)
+    let (whole_a, whole_b) = (fa.chain == Chain::Full, fb.chain == Chain::Full);
     let reach2 = a.r * a.r * (1.0 + CLIP_SKIP_MARGIN);
     for k in 0..m {
         let k1 = if k + 1 == m { 0 } else { k + 1 };
@@ -343,10 +347,10 @@ pub fn polygon_overlap_or_gap(
         let pb = [cx[k1], cy[k1]];
         let (ex, ey) = (pb[0] - pa[0], pb[1] - pa[1]);
         let centre_side = ey * pa[0] - ex * pa[1];
-        if centre_side > 0.0 && centre_side * centre_side > (ex * ex + ey * ey) * reach2 {
+        if whole_b && centre_side > 0.0 && centre_side * centre_side > (ex * ex + ey * ey) * reach2 {
             continue; // the whole disc of A lies inside this clip line: a no-op clip
         }
-        if clip_by_line(cur, pa, pb, co[k], nxt) {
+        if clip_by_line(cur, pa, pb, co[k], nxt, whole_a) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {
                 return Err(chains_gap(a, &fa, b, &fb));
