@@ -9,15 +9,10 @@
 //! work for longer parks (no core is burnt while the world is not stepped, e.g. while the
 //! protocol writes a frame), and is unparked by the next loop.
 //!
-//! Work division: [`Team::for_each`] hands out block indices from an atomic range, to the
-//! calling thread and to every helper that joins, each index exactly once: the caller takes
-//! them from the front, the helpers from the back. With two threads each then keeps to its own
-//! end of the arrays from loop to loop (the pairs are sorted by grain, and in the bench and
-//! protocol piles grain indices follow the height), so the gather mostly reads pair results,
-//! and the pair loop mostly grain positions, that its own core has just written, instead of
-//! moving them between the cores' caches; the meeting point still moves to balance the load.
-//! Blocks that write only their own slots give the same results whoever runs them, so the step
-//! stays bit-identical for any thread count. The caller closes the loop once the counter is spent
+//! Work division: [`Team::for_each`] hands out block indices from an atomic counter, to the
+//! calling thread and to every helper that joins, each index exactly once. Blocks that write
+//! only their own slots give the same results whoever runs them, so the step stays
+//! bit-identical for any thread count. The caller closes the loop once the counter is spent
 //! and waits only for the helpers that joined: a helper that is descheduled (machine
 //! oversubscribed) or still parked when the loop starts costs nothing, the caller simply runs
 //! its blocks.
@@ -42,48 +37,19 @@ const JOINED: u64 = CLOSED - 1;
 /// One parallel loop, on the calling thread's stack while [`Team::for_each`] runs.
 struct Job<'a> {
     work: &'a (dyn Fn(usize) + Sync),
-    /// The blocks not yet claimed, lo..hi: lo in the low 32 bits, hi in the high ones.
-    left: AtomicU64,
+    next: AtomicUsize,
+    blocks: usize,
 }
 
 impl Job<'_> {
-    fn new(work: &(dyn Fn(usize) + Sync), blocks: usize) -> Job<'_> {
-        let hi = u32::try_from(blocks).expect("at most 2^32 blocks") as u64;
-        Job {
-            work,
-            left: AtomicU64::new(hi << 32),
-        }
-    }
-
-    /// Claim the first (or, `from_back`, the last) unclaimed block.
-    fn claim(&self, from_back: bool) -> Option<usize> {
-        let mut s = self.left.load(Relaxed);
+    fn run(&self) {
         loop {
-            let (lo, hi) = (s & u32::MAX as u64, s >> 32);
-            if lo >= hi {
-                return None;
+            let b = self.next.fetch_add(1, Relaxed);
+            if b >= self.blocks {
+                return;
             }
-            let (rest, b) = if from_back {
-                (lo | ((hi - 1) << 32), hi - 1)
-            } else {
-                ((lo + 1) | (hi << 32), lo)
-            };
-            match self.left.compare_exchange_weak(s, rest, Relaxed, Relaxed) {
-                Ok(_) => return Some(b as usize),
-                Err(now) => s = now,
-            }
-        }
-    }
-
-    fn run(&self, from_back: bool) {
-        while let Some(b) = self.claim(from_back) {
             (self.work)(b);
         }
-    }
-
-    /// Hand out no more blocks (after a panic).
-    fn cancel(&self) {
-        self.left.store(0, Relaxed);
     }
 }
 
@@ -184,7 +150,11 @@ impl Team {
             return;
         }
         let s = &*self.shared;
-        let job = Job::new(work, blocks);
+        let job = Job {
+            work,
+            next: AtomicUsize::new(0),
+            blocks,
+        };
         let epoch = self.epoch.get() + 1;
         self.epoch.set(epoch);
         // SAFETY of the lifetime erasure: helpers dereference `job` only after joining this
@@ -199,10 +169,10 @@ impl Team {
                 self.helpers[k].thread().unpark();
             }
         }
-        let mine = catch_unwind(AssertUnwindSafe(|| job.run(false)));
+        let mine = catch_unwind(AssertUnwindSafe(|| job.run()));
         if mine.is_err() {
             // stop handing out blocks; the joined helpers finish the ones they hold
-            job.cancel();
+            job.next.store(blocks, Relaxed);
         }
         let joined = (s.entry.fetch_or(CLOSED, AcqRel) & JOINED) as usize;
         let done = || s.finished.load(SeqCst) == joined;
@@ -270,9 +240,9 @@ fn helper(s: &Shared, id: usize) {
         // SAFETY: joined while open, so the caller keeps the job alive until `finished` counts
         // this helper (see `Team::for_each`).
         let job = unsafe { &*s.job.load(Relaxed) };
-        if catch_unwind(AssertUnwindSafe(|| job.run(true))).is_err() {
+        if catch_unwind(AssertUnwindSafe(|| job.run())).is_err() {
             s.panicked.store(true, Relaxed);
-            job.cancel();
+            job.next.store(job.blocks, Relaxed);
         }
         s.finished.fetch_add(1, SeqCst);
         if s.caller_asleep.load(SeqCst) {
