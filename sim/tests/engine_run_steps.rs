@@ -1,5 +1,5 @@
-//! `World::run_steps(k)` integrates exactly as k calls of `World::step()`, on one and on two
-//! threads.
+//! `World::run_steps(k)` integrates exactly as k calls of `World::step()` (one pool entry for
+//! all k steps instead of one per step), on one and on two threads.
 
 use quadron_sim::world::{BoxWalls, GrainInit, MaterialParams, World, WorldConfig};
 

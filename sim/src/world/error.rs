@@ -53,7 +53,7 @@ pub enum SimError {
     /// The walls do not enclose a box (left < right, bottom < top).
     #[error("invalid walls: {0}")]
     InvalidWalls(String),
-    /// The worker threads could not be started.
+    /// The local thread pool could not be built.
     #[error("cannot build a thread pool of {threads} threads: {message}")]
     ThreadPool { threads: usize, message: String },
     /// The simulation went unstable at `time` (after step `step`).

@@ -17,7 +17,6 @@ pub mod output;
 pub mod pairs;
 pub mod relax;
 pub mod step;
-pub mod team;
 pub mod walls;
 
 pub use config::{
@@ -62,8 +61,9 @@ pub struct World {
     servo: ServoParams,
     limits: StabilityLimits,
     threads: usize,
-    /// The worker team of the parallel loops (threads > 1).
-    team: Option<team::Team>,
+    /// The local pool (threads > 1); shared so that [`World::step`] can enter it while
+    /// borrowing the world mutably.
+    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     grain_partials: Vec<BlockPartial>,
     pair_partials: Vec<BlockPartial>,
 }
@@ -107,11 +107,16 @@ impl World {
         } else {
             cfg.threads
         };
-        let team = if threads > 1 {
-            Some(team::Team::new(threads).map_err(|e| SimError::ThreadPool {
-                threads,
-                message: e.to_string(),
-            })?)
+        let pool = if threads > 1 {
+            Some(std::sync::Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| SimError::ThreadPool {
+                        threads,
+                        message: e.to_string(),
+                    })?,
+            ))
         } else {
             None
         };
@@ -136,7 +141,7 @@ impl World {
             servo: ServoParams::default(),
             limits: StabilityLimits::default(),
             threads,
-            team,
+            pool,
             grain_partials: Vec::new(),
             pair_partials: Vec::new(),
         };
@@ -161,6 +166,12 @@ impl World {
     /// Time step Δt [s].
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+
+    /// The world's thread pool (`None` on one thread). Code that steps the world many times
+    /// can run inside it ([`rayon::ThreadPool::install`]): each step then enters it directly.
+    pub fn pool(&self) -> Option<std::sync::Arc<rayon::ThreadPool>> {
+        self.pool.clone()
     }
 
     /// Worker threads in use.

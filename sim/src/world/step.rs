@@ -19,13 +19,12 @@
 //! result is bit-identical for any thread count.
 
 use super::pairs::compute_pair_certified;
-use super::team::Team;
 use super::walls::{self, wall_contact};
 use super::{BlockPartial, Instability, SimError, World};
 use crate::geometry::angle::wrap_angle;
 use crate::geometry::Scratch;
+use rayon::prelude::*;
 use std::cell::RefCell;
-use std::sync::Mutex;
 
 /// Grains per block in the per-grain loops (fixed: it fixes the reduction order).
 pub const GRAIN_BLOCK: usize = 256;
@@ -36,34 +35,35 @@ thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
 
-/// Run `work` once on every block of `blocks`: in order on one thread (or when there is only
-/// one block), or spread over the team (each block is moved to whichever thread claims its
-/// index; the uncontended lock costs ~20 ns a block).
-fn for_each_block<T: Send>(
-    team: Option<&Team>,
-    blocks: impl ExactSizeIterator<Item = T>,
-    work: impl Fn(T) + Sync,
-) {
-    match team {
-        Some(team) if blocks.len() > 1 => {
-            let cells: Vec<Mutex<Option<T>>> = blocks.map(|b| Mutex::new(Some(b))).collect();
-            team.for_each(cells.len(), &|k| {
-                let block = cells[k].lock().unwrap().take();
-                if let Some(b) = block {
-                    work(b);
-                }
-            });
-        }
-        _ => blocks.for_each(work),
-    }
-}
-
 impl World {
     /// Advance by one Δt. On an instability (non-finite values, an overlap above
     /// [`super::StabilityLimits::max_overlap_fraction`], a grain moving more than
     /// [`super::StabilityLimits::max_step_fraction`] of its radius per step) it returns
     /// [`SimError::Unstable`] naming the grains and the time; the state is then not usable.
     pub fn step(&mut self) -> Result<(), SimError> {
+        // Enter the pool once per step: the three parallel loops below then start from a
+        // worker thread (rayon runs `install` directly there), instead of each handing the work
+        // to the pool and putting the calling thread to sleep until it is done.
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| self.step_in_pool()),
+            None => self.step_in_pool(),
+        }
+    }
+
+    /// Advance by `steps` steps, as `steps` calls of [`World::step`] would (same results to the
+    /// bit, stopping at the first error), but entering the thread pool once for all of them:
+    /// the calling thread hands the work to the pool and sleeps until it is done once instead
+    /// of once per step (a wake-up of the order of 10 µs, against a step of ~300 µs on two
+    /// threads for the 2500-grain bench pile).
+    pub fn run_steps(&mut self, steps: usize) -> Result<(), SimError> {
+        let run = |w: &mut World| (0..steps).try_for_each(|_| w.step_in_pool());
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| run(self)),
+            None => run(self),
+        }
+    }
+
+    fn step_in_pool(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         self.walls.advance(dt, &self.servo);
         let (max_disp2, bad) = self.kick_drift();
@@ -78,12 +78,6 @@ impl World {
         }
         self.compute_forces(dt);
         self.check()
-    }
-
-    /// Advance by `steps` steps, as `steps` calls of [`World::step`] (stopping at the first
-    /// error).
-    pub fn run_steps(&mut self, steps: usize) -> Result<(), SimError> {
-        (0..steps).try_for_each(|_| self.step())
     }
 
     /// Steps 2 of the module docs; returns the largest squared displacement since the last
@@ -150,18 +144,33 @@ impl World {
         let parts = &mut self.grain_partials;
         let travel = &mut self.nl.travel;
         let b = GRAIN_BLOCK;
-        let blocks = g
-            .pos
-            .chunks_mut(b)
-            .zip(g.theta.chunks_mut(b))
-            .zip(g.vel.chunks_mut(b))
-            .zip(g.acc.chunks(b))
-            .zip(
-                refp.chunks(b)
-                    .zip(parts.iter_mut())
-                    .zip(travel.chunks_mut(b).zip(radius.chunks(b))),
-            );
-        for_each_block(self.team.as_ref(), blocks, work);
+        match &self.pool {
+            Some(pool) => pool.install(|| {
+                g.pos
+                    .par_chunks_mut(b)
+                    .zip(g.theta.par_chunks_mut(b))
+                    .zip(g.vel.par_chunks_mut(b))
+                    .zip(g.acc.par_chunks(b))
+                    .zip(
+                        refp.par_chunks(b)
+                            .zip(parts.par_iter_mut())
+                            .zip(travel.par_chunks_mut(b).zip(radius.par_chunks(b))),
+                    )
+                    .for_each(work)
+            }),
+            None => g
+                .pos
+                .chunks_mut(b)
+                .zip(g.theta.chunks_mut(b))
+                .zip(g.vel.chunks_mut(b))
+                .zip(g.acc.chunks(b))
+                .zip(
+                    refp.chunks(b)
+                        .zip(parts.iter_mut())
+                        .zip(travel.chunks_mut(b).zip(radius.chunks(b))),
+                )
+                .for_each(work),
+        }
         let mut md: f64 = 0.0;
         let mut bad = false;
         for p in &self.grain_partials {
@@ -195,11 +204,20 @@ impl World {
         let pairs = &mut self.nl.pairs;
         let results = &mut self.nl.results;
         let pparts = &mut self.pair_partials;
-        let blocks = pairs
-            .chunks_mut(PAIR_BLOCK)
-            .zip(results.chunks_mut(PAIR_BLOCK))
-            .zip(pparts.iter_mut());
-        for_each_block(self.team.as_ref(), blocks, pair_work);
+        match &self.pool {
+            Some(pool) => pool.install(|| {
+                pairs
+                    .par_chunks_mut(PAIR_BLOCK)
+                    .zip(results.par_chunks_mut(PAIR_BLOCK))
+                    .zip(pparts.par_iter_mut())
+                    .for_each(pair_work)
+            }),
+            None => pairs
+                .chunks_mut(PAIR_BLOCK)
+                .zip(results.chunks_mut(PAIR_BLOCK))
+                .zip(pparts.iter_mut())
+                .for_each(pair_work),
+        }
         // 5. gather, walls, gravity, second half kick
         let results = &self.nl.results;
         let adj = &self.nl.adj;
@@ -302,12 +320,21 @@ impl World {
         let ws = &mut self.wall_slots;
         let parts = &mut self.grain_partials;
         let b = GRAIN_BLOCK;
-        let blocks = vel
-            .chunks_mut(b)
-            .zip(acc.chunks_mut(b))
-            .zip(ws.chunks_mut(b).zip(parts.iter_mut()))
-            .enumerate();
-        for_each_block(self.team.as_ref(), blocks, gather);
+        match &self.pool {
+            Some(pool) => pool.install(|| {
+                vel.par_chunks_mut(b)
+                    .zip(acc.par_chunks_mut(b))
+                    .zip(ws.par_chunks_mut(b).zip(parts.par_iter_mut()))
+                    .enumerate()
+                    .for_each(gather)
+            }),
+            None => vel
+                .chunks_mut(b)
+                .zip(acc.chunks_mut(b))
+                .zip(ws.chunks_mut(b).zip(parts.iter_mut()))
+                .enumerate()
+                .for_each(gather),
+        }
         let mut force = [0.0; 4];
         let mut stiff = [0.0; 4];
         let mut count = [0u32; 4];
