@@ -6,12 +6,16 @@ use std::path::{Path, PathBuf};
 
 use prost::Message as _;
 
+use super::assemble::FrameAssembler;
+use super::chunks::{ChunkDecoder, FrameChunks};
 use super::damage::Damage;
 use super::scan::{Scanner, MAGIC};
 use crate::error::{Error, Result};
 use crate::model::Frame;
 use crate::record::{Topic, TopicSet};
 use crate::schema::{Contacts, Particles, Run, Stats, Walls, SCHEMA_VERSION};
+#[cfg(doc)]
+use super::chunks::ChunkJob;
 
 /// One decoded message.
 #[derive(Clone, Debug)]
@@ -145,10 +149,20 @@ impl RecordReader {
     }
 
     /// Stream the analysis frames: `/particles`, `/contacts` and `/walls` of the same frame
-    /// index, assembled. Errors if the file has no `/particles` or `/contacts` channel.
+    /// index, assembled. A file without `/contacts` messages yields an error item at the end.
     pub fn frames(&self) -> Result<Frames<'_>> {
-        let msgs = self.messages(&[Topic::Particles, Topic::Contacts, Topic::Walls]);
-        Ok(Frames { msgs, pending: None, dropped: 0, contacts_seen: 0, reported_missing: false, path: self.path.clone() })
+        Ok(Frames { chunks: self.frame_chunks(), dec: ChunkDecoder::default(), asm: self.frame_assembler() })
+    }
+
+    /// The chunks of the analysis frames, to decode on several threads ([`ChunkJob::decode`])
+    /// and assemble in file order with [`RecordReader::frame_assembler`].
+    pub fn frame_chunks(&self) -> FrameChunks<'_> {
+        FrameChunks::new(&self.map)
+    }
+
+    /// The assembler for [`RecordReader::frame_chunks`].
+    pub fn frame_assembler(&self) -> FrameAssembler {
+        FrameAssembler::new(self.path.clone())
     }
 
     /// Every `/walls` message (frame and stats rate), in time order.
@@ -207,25 +221,24 @@ impl Iterator for Messages<'_> {
     }
 }
 
-/// Streaming iterator over assembled [`Frame`]s.
+/// Streaming iterator over assembled [`Frame`]s: [`FrameChunks`] decoded on the calling thread
+/// and put together by a [`FrameAssembler`] (the same parts a parallel reader spreads over
+/// threads).
 pub struct Frames<'a> {
-    msgs: Messages<'a>,
-    pending: Option<(Option<Particles>, Option<Contacts>)>,
-    dropped: u64,
-    contacts_seen: u64,
-    reported_missing: bool,
-    path: PathBuf,
+    chunks: FrameChunks<'a>,
+    dec: ChunkDecoder,
+    asm: FrameAssembler,
 }
 
 impl Frames<'_> {
     /// Damage met so far (see [`Messages::damage`]).
     pub fn damage(&self) -> &[Damage] {
-        self.msgs.damage()
+        self.asm.damage()
     }
 
     /// Frames seen only in part (a member message lost to damage) and so not yielded.
     pub fn incomplete_frames(&self) -> u64 {
-        self.dropped
+        self.asm.incomplete_frames()
     }
 }
 
@@ -234,54 +247,13 @@ impl Iterator for Frames<'_> {
 
     fn next(&mut self) -> Option<Result<Frame>> {
         loop {
-            let rec = match self.msgs.next() {
-                Some(Ok(r)) => r,
-                Some(Err(e)) => return Some(Err(e)),
-                None => {
-                    if self.pending.take().is_some() {
-                        self.dropped += 1;
-                    }
-                    if self.contacts_seen == 0 && !self.reported_missing {
-                        self.reported_missing = true;
-                        let registered = self.msgs.scan.channels.values().any(|c| c.topic == Some(Topic::Contacts));
-                        let mut hint = if registered {
-                            "the channel is registered but holds no messages".to_string()
-                        } else {
-                            "no such channel in the file".to_string()
-                        };
-                        hint.push_str("; cells need /contacts and /particles");
-                        if let Some(d) = self.msgs.damage().first() {
-                            hint.push_str(&format!(" ({d})"));
-                        }
-                        return Some(Err(Error::MissingChannel { path: self.path.clone(), channel: "/contacts".into(), hint }));
-                    }
-                    return None;
-                }
-            };
-            match rec {
-                Record::Particles(p) => {
-                    if self.pending.replace((Some(p), None)).is_some() {
-                        self.dropped += 1;
-                    }
-                }
-                Record::Contacts(c) => {
-                    self.contacts_seen += 1;
-                    match self.pending.as_mut() {
-                        Some((Some(p), slot @ None)) if p.frame == c.frame => *slot = Some(c),
-                        _ => {
-                            self.pending = None;
-                            self.dropped += 1;
-                        }
-                    }
-                }
-                Record::Walls(w) if w.frame >= 0 => match self.pending.take() {
-                    Some((Some(p), Some(c))) if p.frame == w.frame as u64 && c.frame == p.frame => {
-                        return Some(Ok(Frame { particles: p, contacts: c, walls: w }));
-                    }
-                    Some(_) => self.dropped += 1,
-                    None => self.dropped += 1,
-                },
-                _ => {}
+            if let Some(f) = self.asm.next_frame() {
+                return Some(f);
+            }
+            let job = if self.asm.wants_more() { self.chunks.next() } else { None };
+            match job {
+                Some(job) => self.asm.feed(job.decode(&mut self.dec)),
+                None => return self.asm.end(self.chunks.contacts_registered()),
             }
         }
     }

@@ -5,6 +5,7 @@
 
 use std::collections::HashMap;
 use std::io::Read as _;
+use std::sync::Arc;
 
 use mcap::records::{op, Record};
 
@@ -21,6 +22,92 @@ pub(crate) struct RawMessage<'b> {
     pub topic: Topic,
     pub log_time: u64,
     pub data: &'b [u8],
+}
+
+/// The wanted channels of a scan: channel id → topic.
+pub(crate) type WantedChannels = Arc<HashMap<u16, Topic>>;
+
+/// A chunk left compressed for the caller to open ([`Scanner::defer`]): everything needed to
+/// decompress, check and walk it away from the scanner, on another thread.
+pub(crate) struct RawChunk<'a> {
+    /// Offset of the chunk record in the file, and the file size (for a damage report).
+    pub offset: usize,
+    pub file_len: usize,
+    pub compression: String,
+    pub uncompressed_size: usize,
+    pub crc: u32,
+    /// Log-time range of the chunk's messages (for a damage report).
+    pub lost: Option<(u64, u64)>,
+    /// The compressed records.
+    pub records: &'a [u8],
+    /// The wanted channels when the chunk was met (every channel it holds is registered).
+    pub channels: WantedChannels,
+}
+
+/// Decompress a chunk's `records` (`compression` as in the chunk header) into `buf` and check
+/// its size `n` and CRC (0: none stored). A zstd context is created in `zstd` on first use.
+pub(crate) fn decompress(
+    compression: &str,
+    records: &[u8],
+    n: usize,
+    crc: u32,
+    buf: &mut Vec<u8>,
+    zstd: &mut Option<zstd::bulk::Decompressor<'static>>,
+) -> Result<(), String> {
+    buf.clear();
+    let res: Result<(), String> = match compression {
+        "" => {
+            buf.extend_from_slice(records);
+            Ok(())
+        }
+        "zstd" => {
+            let z = match zstd.as_mut() {
+                Some(z) => z,
+                None => zstd.insert(zstd::bulk::Decompressor::new().expect("zstd context")),
+            };
+            buf.reserve(n);
+            z.decompress_to_buffer(records, buf).map(|_| ()).map_err(|e| e.to_string())
+        }
+        "lz4" => lz4::Decoder::new(records).and_then(|mut d| d.read_to_end(buf)).map(|_| ()).map_err(|e| e.to_string()),
+        other => Err(format!("unsupported compression {other:?}")),
+    };
+    res.and_then(|()| {
+        if buf.len() != n {
+            return Err(format!("decompressed {} bytes, header says {n}", buf.len()));
+        }
+        let got = crc32fast::hash(buf);
+        if crc != 0 && got != crc {
+            return Err(format!("CRC {got:08x} != stored {crc:08x}"));
+        }
+        Ok(())
+    })
+}
+
+/// The next record of a decompressed chunk at `*pos`: (opcode, body range); `None` at the end
+/// (or at a record whose length overruns the chunk: the chunk's CRC matched, so that is a writer
+/// bug, not file damage, and the rest of the chunk is dropped).
+pub(crate) fn next_record(buf: &[u8], pos: &mut usize) -> Option<(u8, usize, usize)> {
+    let b = &buf[*pos..];
+    if b.len() < 9 {
+        *pos = buf.len();
+        return None;
+    }
+    let opcode = b[0];
+    let len = le_u64(&b[1..9]);
+    if len > (b.len() - 9) as u64 {
+        *pos = buf.len();
+        return None;
+    }
+    let (start, end) = (*pos + 9, *pos + 9 + len as usize);
+    *pos = end;
+    Some((opcode, start, end))
+}
+
+/// A message record's channel id and log time, and where its payload starts; `None` for a
+/// record too short to be a message.
+#[inline]
+pub(crate) fn message_header(body: &[u8]) -> Option<(u16, u64)> {
+    (body.len() >= 22).then(|| (le_u16(body), le_u64(&body[6..14])))
 }
 
 /// What a channel id maps to.
@@ -63,6 +150,14 @@ pub(crate) struct Scanner<'a> {
     /// Tallies, filled only when `tally` is set.
     pub tally: Option<HashMap<u16, ChannelTally>>,
     chunk_compressed: u64,
+    /// Leave chunks compressed in [`Scanner::deferred`] instead of opening them, where their
+    /// message indexes name only registered channels (the others are opened here, so channel
+    /// records are always registered in file order).
+    pub defer: bool,
+    /// The chunk left compressed by the last step (with `defer`).
+    pub deferred: Option<RawChunk<'a>>,
+    /// Cached map of the wanted channels (rebuilt after a registration).
+    wanted: Option<WantedChannels>,
 }
 
 fn le_u16(b: &[u8]) -> u16 {
@@ -93,7 +188,26 @@ impl<'a> Scanner<'a> {
             chunks_skipped: 0,
             tally: None,
             chunk_compressed: 0,
+            defer: false,
+            deferred: None,
+            wanted: None,
         }
+    }
+
+    /// The registered channels of wanted topics.
+    pub fn wanted_channels(&mut self) -> WantedChannels {
+        let want = self.want;
+        let channels = &self.channels;
+        self.wanted
+            .get_or_insert_with(|| {
+                Arc::new(channels.iter().filter_map(|(&id, c)| c.topic.filter(|t| want.contains(*t)).map(|t| (id, t))).collect())
+            })
+            .clone()
+    }
+
+    /// One step of the top-level walk (see [`Scanner::next_message`]); false when it is over.
+    pub fn advance(&mut self) -> bool {
+        !self.done && self.next_top_level()
     }
 
     fn damage(&mut self, kind: DamageKind, offset: usize, lost: Option<(u64, u64)>, resumed: bool, detail: String) {
@@ -112,51 +226,45 @@ impl<'a> Scanner<'a> {
     pub fn next_message(&mut self) -> Option<RawMessage<'_>> {
         loop {
             // 1. Records left in the current decompressed chunk.
-            while self.buf_pos < self.buf.len() {
-                let b = &self.buf[self.buf_pos..];
-                if b.len() < 9 {
-                    self.buf_pos = self.buf.len();
-                    break;
-                }
-                let opcode = b[0];
-                let len = le_u64(&b[1..9]);
-                if len > (b.len() - 9) as u64 {
-                    // The chunk's CRC matched, so this is a writer bug, not file damage.
-                    self.buf_pos = self.buf.len();
-                    break;
-                }
-                let (start, end) = (self.buf_pos + 9, self.buf_pos + 9 + len as usize);
-                self.buf_pos = end;
-                if opcode == op::MESSAGE {
-                    if end - start < 22 {
-                        continue;
-                    }
-                    let body = &self.buf[start..end];
-                    let channel = le_u16(body);
-                    let log_time = le_u64(&body[6..14]);
-                    let Some(info) = self.channels.get(&channel) else { continue };
-                    if let Some(t) = self.tally.as_mut() {
-                        let e = t.entry(channel).or_default();
-                        e.messages += 1;
-                        e.bytes += (end - start - 22) as u64;
-                        e.first_ns.get_or_insert(log_time);
-                        e.last_ns = e.last_ns.max(log_time);
-                        e.compressed_bytes += (end - start + 9) as f64 * self.chunk_compressed as f64
-                            / self.buf.len().max(1) as f64;
-                    }
-                    let Some(topic) = info.topic.filter(|t| self.want.contains(*t)) else { continue };
-                    self.last_time = self.last_time.max(log_time);
-                    return Some(RawMessage { topic, log_time, data: &self.buf[start + 22..end] });
-                } else {
-                    let body = self.buf[start..end].to_vec();
-                    self.register(opcode, &body);
-                }
+            if let Some((topic, log_time, start, end)) = self.next_buffered() {
+                return Some(RawMessage { topic, log_time, data: &self.buf[start..end] });
             }
             // 2. The next top-level record.
-            if self.done || !self.next_top_level() {
+            if !self.advance() {
                 return None;
             }
         }
+    }
+
+    /// The next wanted message left in the current decompressed chunk: topic, log time and
+    /// payload range in the chunk buffer (see [`Scanner::buffered`]).
+    pub fn next_buffered(&mut self) -> Option<(Topic, u64, usize, usize)> {
+        while let Some((opcode, start, end)) = next_record(&self.buf, &mut self.buf_pos) {
+            if opcode == op::MESSAGE {
+                let Some((channel, log_time)) = message_header(&self.buf[start..end]) else { continue };
+                let Some(info) = self.channels.get(&channel) else { continue };
+                if let Some(t) = self.tally.as_mut() {
+                    let e = t.entry(channel).or_default();
+                    e.messages += 1;
+                    e.bytes += (end - start - 22) as u64;
+                    e.first_ns.get_or_insert(log_time);
+                    e.last_ns = e.last_ns.max(log_time);
+                    e.compressed_bytes += (end - start + 9) as f64 * self.chunk_compressed as f64 / self.buf.len().max(1) as f64;
+                }
+                let Some(topic) = info.topic.filter(|t| self.want.contains(*t)) else { continue };
+                self.last_time = self.last_time.max(log_time);
+                return Some((topic, log_time, start + 22, end));
+            } else {
+                let body = self.buf[start..end].to_vec();
+                self.register(opcode, &body);
+            }
+        }
+        None
+    }
+
+    /// The current decompressed chunk (ranges from [`Scanner::next_buffered`] point into it).
+    pub fn buffered(&self) -> &[u8] {
+        &self.buf
     }
 
     /// Register a schema or channel record.
@@ -172,6 +280,7 @@ impl<'a> Scanner<'a> {
                     c.id,
                     ChannelInfo { topic_name: c.topic, schema_name, topic },
                 );
+                self.wanted = None;
             }
             _ => {}
         }
@@ -257,7 +366,7 @@ impl<'a> Scanner<'a> {
         ids
     }
 
-    fn open_chunk(&mut self, at: usize, body: &[u8]) {
+    fn open_chunk(&mut self, at: usize, body: &'a [u8]) {
         let (header, records) = match mcap::read::parse_record(op::CHUNK, body) {
             Ok(Record::Chunk { header, data }) => (header, data),
             Ok(_) | Err(_) => {
@@ -266,8 +375,8 @@ impl<'a> Scanner<'a> {
             }
         };
         let lost = Some((header.message_start_time, header.message_end_time));
+        let ids = if (self.skip_unwanted && self.tally.is_none()) || self.defer { self.indexed_channels() } else { Vec::new() };
         if self.skip_unwanted && self.tally.is_none() {
-            let ids = self.indexed_channels();
             let unwanted = |id: &u16| {
                 self.channels
                     .get(id)
@@ -285,35 +394,23 @@ impl<'a> Scanner<'a> {
         let n = header.uncompressed_size as usize;
         self.buf.clear();
         self.buf_pos = 0;
-        let res: Result<(), String> = match header.compression.as_str() {
-            "" => {
-                self.buf.extend_from_slice(&records);
-                Ok(())
+        if self.defer && !ids.is_empty() && ids.iter().all(|id| self.channels.contains_key(id)) {
+            if let std::borrow::Cow::Borrowed(records) = records {
+                self.chunks_read += 1;
+                self.deferred = Some(RawChunk {
+                    offset: at,
+                    file_len: self.data.len(),
+                    compression: header.compression,
+                    uncompressed_size: n,
+                    crc: header.uncompressed_crc,
+                    lost,
+                    records,
+                    channels: self.wanted_channels(),
+                });
+                return;
             }
-            "zstd" => {
-                let z = match self.zstd.as_mut() {
-                    Some(z) => z,
-                    None => self.zstd.insert(zstd::bulk::Decompressor::new().expect("zstd context")),
-                };
-                self.buf.reserve(n);
-                z.decompress_to_buffer(&records[..], &mut self.buf).map(|_| ()).map_err(|e| e.to_string())
-            }
-            "lz4" => lz4::Decoder::new(&records[..])
-                .and_then(|mut d| d.read_to_end(&mut self.buf))
-                .map(|_| ())
-                .map_err(|e| e.to_string()),
-            other => Err(format!("unsupported compression {other:?}")),
-        };
-        let res = res.and_then(|()| {
-            if self.buf.len() != n {
-                return Err(format!("decompressed {} bytes, header says {n}", self.buf.len()));
-            }
-            let crc = crc32fast::hash(&self.buf);
-            if header.uncompressed_crc != 0 && crc != header.uncompressed_crc {
-                return Err(format!("CRC {crc:08x} != stored {:08x}", header.uncompressed_crc));
-            }
-            Ok(())
-        });
+        }
+        let res = decompress(&header.compression, &records, n, header.uncompressed_crc, &mut self.buf, &mut self.zstd);
         match res {
             Ok(()) => {
                 self.chunks_read += 1;
