@@ -4,6 +4,7 @@
 
 mod assemble;
 mod chunks;
+mod columns;
 mod damage;
 mod info;
 mod reader;

@@ -8,6 +8,7 @@ use prost::Message as _;
 
 use super::assemble::FrameAssembler;
 use super::chunks::{ChunkDecoder, FrameChunks};
+use super::columns::{contacts_column, decode_columns, particles_column};
 use super::damage::Damage;
 use super::scan::{Scanner, MAGIC};
 use crate::error::{Error, Result};
@@ -48,7 +49,8 @@ fn check_version(topic: Topic, found: u32) -> Result<()> {
     }
 }
 
-/// Decode one message of `topic`, checking its schema version.
+/// Decode one message of `topic`, checking its schema version (the column messages through
+/// [`decode_columns`]).
 pub(crate) fn decode(topic: Topic, log_time: u64, data: &[u8]) -> Result<Record> {
     let err = |source| Error::Decode {
         channel: topic.name().into(),
@@ -62,12 +64,12 @@ pub(crate) fn decode(topic: Topic, log_time: u64, data: &[u8]) -> Result<Record>
             Record::Run(m)
         }
         Topic::Particles => {
-            let m = Particles::decode(data).map_err(err)?;
+            let m: Particles = decode_columns(data, particles_column).map_err(err)?;
             check_version(topic, m.schema_version)?;
             Record::Particles(m)
         }
         Topic::Contacts => {
-            let m = Contacts::decode(data).map_err(err)?;
+            let m: Contacts = decode_columns(data, contacts_column).map_err(err)?;
             check_version(topic, m.schema_version)?;
             Record::Contacts(m)
         }
