@@ -1,8 +1,8 @@
 //! `cells analyze run.mcap [more.mcap …] --out DIR [--every K] [--window A:B] [--json]`.
 //!
-//! Runs are analysed in parallel (rayon); within a run, a decoder thread streams frames to the
-//! pool's workers, each analysing and encoding one frame at a time, and a table thread writes
-//! them in order, so memory stays bounded by a few frames per worker whatever the file size
+//! Runs are analysed in parallel (rayon); within a run, the pool's workers decode the file's
+//! chunks and analyse and encode the frames, one at a time each, and a table thread writes them
+//! in order, so memory stays bounded by a few frames per worker whatever the file size
 //! (decoding, analysis and table writing overlap: see [`analyze_file`]). Tables are flushed every ~256k rows.
 //! A truncated or corrupt file yields the frames that were readable plus a damage report (stderr
 //! and `summary.json`); a file that cannot be analysed at all (not MCAP, unknown schema version,
@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use quadron::load::RecordReader;
+use quadron::load::{ChunkDecoder, ChunkJob, DecodedChunk, FrameAssembler, FrameChunks, RecordReader};
 use quadron::model::Frame;
 use quadron::record::{RecordWriter, WriteOptions};
 use rayon::prelude::*;
@@ -56,13 +56,6 @@ pub fn run_id(path: &Path) -> String {
     path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| path.display().to_string())
 }
 
-/// What the decoder thread hands back at the end.
-struct Decoded {
-    damage: Vec<String>,
-    stop: Option<anyhow::Error>,
-    decode_ns: u64,
-}
-
 /// What the table thread hands back at the end.
 struct Written {
     acc: SummaryAcc,
@@ -76,15 +69,91 @@ struct Written {
 /// table pages, stage times, frame index, contacts.
 type Analysed = (u64, crate::Result<(FrameResult, FramePages)>, StageTimes, u64, usize);
 
+/// The shared state of one run's workers ([`analyze_file`]): the chunk walk, decoded chunks
+/// waiting for their turn, the frame assembler, and the frames ready for analysis.
+struct Feed<'a> {
+    chunks: FrameChunks<'a>,
+    /// Chunks handed out so far, and the next one to assemble.
+    taken: u64,
+    next: u64,
+    /// Decoded out of order, waiting for an earlier chunk.
+    early: std::collections::BTreeMap<u64, DecodedChunk>,
+    asm: FrameAssembler,
+    /// Assembled frames kept by `--every`, with their decode order, for any worker to analyse.
+    ready: std::collections::VecDeque<(u64, Frame)>,
+    /// Complete frames seen (for `--every`) and frames kept.
+    seen: u64,
+    sent: u64,
+    /// Frames kept but not yet written by the table thread (bounds memory).
+    in_flight: usize,
+    /// The walk is over (or a decode error ended the stream).
+    walked: bool,
+    /// The end of the stream was handled (no frame will be added to `ready`).
+    ended: bool,
+    /// The table thread has stopped (normally or on an error): workers stop too.
+    closed: bool,
+    stop: Option<anyhow::Error>,
+    decode_ns: u64,
+}
+
+impl Feed<'_> {
+    /// Assemble the chunks now in order, keeping every `every`-th frame.
+    fn assemble(&mut self, every: u64) {
+        while let Some(c) = self.early.remove(&self.next) {
+            self.next += 1;
+            self.asm.feed(c);
+            self.drain(every);
+        }
+        if self.walked && self.next == self.taken && !self.ended {
+            self.ended = true;
+            if self.stop.is_none() {
+                if let Some(Err(e)) = self.asm.end(self.chunks.contacts_registered()) {
+                    self.stop = Some(anyhow::Error::new(e));
+                }
+            }
+        }
+    }
+
+    fn drain(&mut self, every: u64) {
+        while self.stop.is_none() {
+            match self.asm.next_frame() {
+                None => break,
+                Some(Ok(f)) => {
+                    let keep = self.seen % every == 0;
+                    self.seen += 1;
+                    if keep {
+                        self.ready.push_back((self.sent, f));
+                        self.sent += 1;
+                        self.in_flight += 1;
+                    }
+                }
+                Some(Err(e)) => {
+                    self.stop = Some(anyhow::Error::new(e));
+                    self.walked = true;
+                }
+            }
+        }
+    }
+}
+
+/// What a worker does next.
+enum Step<'a> {
+    Analyse(u64, Frame),
+    Decode(u64, ChunkJob<'a>),
+    Done,
+}
+
 /// Analyse one recording into the shared sinks. `on_frame` is called per analysed frame.
 ///
-/// Three stages run concurrently, without a barrier between frames: a decoder thread streams
-/// frames from the reader into a bounded channel; `workers` loops on the rayon pool each take the
-/// next decoded frame, analyse it and encode its table pages (see [`FramePages`]); a table thread
-/// puts the results back in decode order, appends them to the run's buffers, flushes them to
-/// Parquet and writes the scene. Memory: the decoder takes a token per frame and the table thread
-/// returns it once the frame is written, so at most `batch_per_worker × workers` frames (decoded,
-/// in analysis or waiting to be written in order) are alive at any time, whatever the file size.
+/// `workers` loops on the rayon pool share the reading and the analysis, without a barrier
+/// between frames: a worker analyses the next assembled frame if there is one, else takes the
+/// next chunk of the file ([`FrameChunks`]: the walk only reads chunk headers), decompresses and
+/// decodes it, and feeds it — and any chunks other workers decoded out of turn — to the frame
+/// assembler in file order; each analysed frame's table pages are encoded on its worker (see
+/// [`FramePages`]). A table thread puts the results back in decode order, appends them to the
+/// run's buffers, flushes them to Parquet and writes the scene. Memory: a worker takes a new
+/// chunk only while fewer than `batch_per_worker × workers` frames are assembled but not yet
+/// written, whatever the file size.
 pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn Fn() + Sync)) -> anyhow::Result<RunOutcome> {
     let reader = RecordReader::open(path).with_context(|| format!("cannot open {}", path.display()))?;
     let run = reader.run();
@@ -108,56 +177,43 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
         }
         None => None,
     };
-    let mut frames = reader.frames().with_context(|| format!("{}: cannot read frames", path.display()))?;
     let workers = rayon::current_num_threads().max(1);
-    let in_flight = (workers * cfg.batch_per_worker).max(2);
+    let limit = (workers * cfg.batch_per_worker).max(2);
     let every = cfg.every;
-    let (decoded, written) = std::thread::scope(|s| -> anyhow::Result<(Decoded, Written)> {
-        let (ftx, frx) = std::sync::mpsc::sync_channel::<(u64, Frame)>(in_flight);
-        // Tokens bound the frames alive between the decoder and the written tables.
-        let (tok_tx, tok_rx) = std::sync::mpsc::sync_channel::<()>(in_flight);
-        for _ in 0..in_flight {
-            tok_tx.send(()).expect("token channel open");
-        }
-        let decoder = s.spawn(move || {
-            let mut seen = 0u64;
-            let mut sent = 0u64;
-            let mut stop = None;
-            let mut t = CpuClock::start();
-            let mut decode_ns = 0u64;
-            loop {
-                let next = frames.next();
-                decode_ns += t.lap();
-                match next {
-                    None => break,
-                    Some(Ok(f)) => {
-                        let keep = seen % every == 0;
-                        seen += 1;
-                        if keep {
-                            // waiting for a token or a free slot is not decoding
-                            if tok_rx.recv().is_err() || ftx.send((sent, f)).is_err() {
-                                break;
-                            }
-                            sent += 1;
-                        }
-                    }
-                    Some(Err(e)) => {
-                        stop = Some(anyhow::Error::new(e));
-                        break;
-                    }
-                }
-                t.lap();
-            }
-            drop(ftx);
-            let mut damage: Vec<String> = frames.damage().iter().map(|d| d.to_string()).collect();
-            if frames.incomplete_frames() > 0 {
-                damage.push(format!("{} incomplete frame(s) skipped", frames.incomplete_frames()));
-            }
-            Decoded { damage, stop, decode_ns }
-        });
-        let (rtx, rrx) = std::sync::mpsc::sync_channel::<Analysed>(in_flight);
+    let feed = std::sync::Mutex::new(Feed {
+        chunks: reader.frame_chunks(),
+        taken: 0,
+        next: 0,
+        early: Default::default(),
+        asm: reader.frame_assembler(),
+        ready: Default::default(),
+        seen: 0,
+        sent: 0,
+        in_flight: 0,
+        walked: false,
+        ended: false,
+        closed: false,
+        stop: None,
+        decode_ns: 0,
+    });
+    let wake = std::sync::Condvar::new();
+    let lock = || feed.lock().expect("frame feed poisoned");
+    let written = std::thread::scope(|s| -> anyhow::Result<Written> {
+        let (rtx, rrx) = std::sync::mpsc::sync_channel::<Analysed>(limit);
         let meta_w = meta.clone();
+        let (feed_w, wake_w) = (&feed, &wake);
         let writer = s.spawn(move || -> anyhow::Result<Written> {
+            // however this thread ends, the workers must not wait for it any longer
+            struct Close<'f, 'a>(&'f std::sync::Mutex<Feed<'a>>, &'f std::sync::Condvar);
+            impl Drop for Close<'_, '_> {
+                fn drop(&mut self) {
+                    if let Ok(mut f) = self.0.lock() {
+                        f.closed = true;
+                    }
+                    self.1.notify_all();
+                }
+            }
+            let _close = Close(feed_w, wake_w);
             let mut buffers = RunBuffers::new(meta_w.clone(), cfg.with_grains);
             let mut w = Written { acc: SummaryAcc::new(meta_w, cfg.window, cfg.options), warnings: Vec::new(), analysed: 0, contacts: 0, times: StageTimes::default() };
             let mut scene = scene;
@@ -188,7 +244,8 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                         sinks.flush(&mut buffers)?;
                     }
                     w.times.tables += clock.lap();
-                    let _ = tok_tx.send(()); // the decoder may have finished
+                    feed_w.lock().expect("frame feed poisoned").in_flight -= 1;
+                    wake_w.notify_all();
                 }
             }
             clock.lap();
@@ -199,38 +256,89 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
             w.times.tables += clock.lap();
             Ok(w)
         });
-        let frx = std::sync::Mutex::new(frx);
         rayon::scope(|sc| {
             for _ in 0..workers {
                 let rtx = rtx.clone();
-                let (frx, meta) = (&frx, &meta);
-                sc.spawn(move |_| loop {
-                    let next = frx.lock().expect("frame channel poisoned").recv();
-                    let Ok((seq, f)) = next else { break };
-                    let mut t = StageTimes::default();
-                    let r = analyze_frame(&f, &cfg.options, &mut t).and_then(|r| {
-                        let mut t0 = CpuClock::start();
-                        let pages = FramePages::encode(meta, &r, cfg.with_grains)?;
-                        t.tables += t0.lap();
-                        Ok((r, pages))
-                    });
-                    on_frame();
-                    if rtx.send((seq, r, t, f.index(), f.contact_count())).is_err() {
-                        break; // the table thread failed: its error is reported below
+                let (meta, wake, lock) = (&meta, &wake, &lock);
+                sc.spawn(move |_| {
+                    let mut dec = ChunkDecoder::default();
+                    loop {
+                        let step = {
+                            let mut f = lock();
+                            loop {
+                                if f.closed {
+                                    break Step::Done;
+                                }
+                                if let Some((seq, fr)) = f.ready.pop_front() {
+                                    break Step::Analyse(seq, fr);
+                                }
+                                if f.ended {
+                                    break Step::Done;
+                                }
+                                if !f.walked && f.in_flight < limit {
+                                    let mut t = CpuClock::start();
+                                    let job = f.chunks.next();
+                                    f.decode_ns += t.lap();
+                                    match job {
+                                        Some(job) => {
+                                            let c = f.taken;
+                                            f.taken += 1;
+                                            break Step::Decode(c, job);
+                                        }
+                                        None => {
+                                            f.walked = true;
+                                            f.assemble(every);
+                                            wake.notify_all();
+                                            continue;
+                                        }
+                                    }
+                                }
+                                // other workers are decoding the last chunks, or the tables
+                                // are behind: wait for either
+                                f = wake.wait(f).expect("frame feed poisoned");
+                            }
+                        };
+                        match step {
+                            Step::Done => break,
+                            Step::Decode(c, job) => {
+                                let mut t = CpuClock::start();
+                                let d = job.decode(&mut dec);
+                                let mut f = lock();
+                                f.early.insert(c, d);
+                                f.assemble(every);
+                                f.decode_ns += t.lap();
+                                drop(f);
+                                wake.notify_all();
+                            }
+                            Step::Analyse(seq, fr) => {
+                                let mut t = StageTimes::default();
+                                let r = analyze_frame(&fr, &cfg.options, &mut t).and_then(|r| {
+                                    let mut t0 = CpuClock::start();
+                                    let pages = FramePages::encode(meta, &r, cfg.with_grains)?;
+                                    t.tables += t0.lap();
+                                    Ok((r, pages))
+                                });
+                                on_frame();
+                                if rtx.send((seq, r, t, fr.index(), fr.contact_count())).is_err() {
+                                    break; // the table thread failed: its error is reported below
+                                }
+                            }
+                        }
                     }
                 });
             }
         });
         drop(rtx);
-        drop(frx);
-        let decoded = decoder.join().expect("decoder thread panicked");
-        let written = writer.join().expect("table thread panicked")?;
-        Ok((decoded, written))
+        writer.join().expect("table thread panicked")
     })?;
     let Written { acc, mut warnings, analysed, contacts, mut times } = written;
-    times.decode += decoded.decode_ns;
-    let mut damage = decoded.damage;
-    if let Some(e) = decoded.stop {
+    let f = feed.into_inner().expect("frame feed poisoned");
+    times.decode += f.decode_ns;
+    let mut damage: Vec<String> = f.asm.damage().iter().map(|d| d.to_string()).collect();
+    if f.asm.incomplete_frames() > 0 {
+        damage.push(format!("{} incomplete frame(s) skipped", f.asm.incomplete_frames()));
+    }
+    if let Some(e) = f.stop {
         if analysed == 0 && damage.is_empty() {
             return Err(e.context(format!("{}: no frame could be analysed", path.display())));
         }
