@@ -5,9 +5,12 @@
 //! polars' `BatchedWriter` tries dictionary encoding on every column and, for floats, first
 //! estimates the column's cardinality (HyperLogLog) — only to fall back to plain encoding for
 //! physical values, which are all distinct. Here each analysis worker encodes its own frame's
-//! columns into compressed Parquet data pages ([`TablePages`], one page per column per frame,
-//! through polars' own page encoder), and the table thread only appends whole row groups of such
-//! pages to the file ([`crate::tables::ParquetSink::write_pages`]).
+//! columns into compressed Parquet data pages ([`TablePages`], one page per column per frame),
+//! and the table thread only appends whole row groups of such pages to the file
+//! ([`crate::tables::ParquetSink::write_pages`]). The pages are written straight from the
+//! analysis columns ([`TableLayout::encode`]: format version 1 data pages of optional columns,
+//! as polars writes them, compressed by polars' codec); building a DataFrame per frame and
+//! running it through polars' generic array encoder cost more than the encoding itself.
 //!
 //! **Encoding.** DELTA_BINARY_PACKED for the varying integer columns (`k`, `flags`, `id`,
 //! `contacts`: consecutive or small, a few bits per value; PLAIN + LZ4 left grains.parquet 33 %
@@ -28,9 +31,13 @@
 //! polars and pyarrow read.
 
 use polars::prelude::*;
+use polars_parquet::parquet::metadata::Descriptor;
+use polars_parquet::parquet::page::{DataPage, DataPageHeader, DataPageHeaderV1};
+use polars_parquet::parquet::schema::types::PrimitiveType;
+use polars_parquet::parquet::CowBuffer;
 use polars_parquet::write::{
-    array_to_columns, compress, to_parquet_schema, CompressedPage, CompressionOptions, Encoding, StatisticsOptions, Version,
-    WriteOptions,
+    array_to_columns, compress, to_parquet_schema, write_def_levels, CompressedPage, CompressionOptions, Encoding, Page, ParquetType,
+    StatisticsOptions, Version, WriteOptions,
 };
 
 /// Page compression of `cells.parquet` and `grains.parquet` (see the module docs).
@@ -46,10 +53,138 @@ pub struct TablePages {
     pub columns: Vec<Vec<CompressedPage>>,
 }
 
-/// Encode the rows of `df` (single chunk per column) into pages: the integer columns named in
-/// `delta` DELTA_BINARY_PACKED, the others PLAIN; compressed with [`COMPRESSION`] except the
-/// columns named in `raw` (stored uncompressed).
-pub fn encode(df: &DataFrame, raw: &[&str], delta: &[&str]) -> PolarsResult<TablePages> {
+/// One column of a frame's rows, borrowed from the analysis outputs, as [`TableLayout::encode`]
+/// writes it.
+#[derive(Clone, Copy, Debug)]
+pub enum Values<'a> {
+    /// One value on every row (run-constant and frame-constant columns): PLAIN.
+    Str(&'a str),
+    U32(u32),
+    U64(u64),
+    F64(f64),
+    /// Varying small integers: DELTA_BINARY_PACKED.
+    Delta(&'a [u32]),
+    DeltaU16(&'a [u16]),
+    /// Flags: PLAIN (bit-packed).
+    Bool(&'a [bool]),
+    /// Physical values, stored as Float32 (rounded from f64, as `as f32` does): PLAIN.
+    F32(&'a [f64]),
+}
+
+/// A table's fixed layout: its schema and, per column, the Parquet type and the codec.
+/// Encoding a frame's rows with it writes the pages straight from the analysis columns: no
+/// DataFrame, no intermediate arrays (building those and encoding them through the generic
+/// array path cost more than the encoding itself).
+pub struct TableLayout {
+    schema: SchemaRef,
+    types: Vec<PrimitiveType>,
+    codecs: Vec<CompressionOptions>,
+}
+
+impl TableLayout {
+    /// The layout of `schema`; the columns named in `raw` are stored uncompressed.
+    pub fn new(schema: Schema, raw: &[&str]) -> PolarsResult<TableLayout> {
+        let parquet = to_parquet_schema(&schema.to_arrow(CompatLevel::newest()))?;
+        let mut types = Vec::with_capacity(schema.len());
+        let mut codecs = Vec::with_capacity(schema.len());
+        for field in parquet.fields() {
+            let ParquetType::PrimitiveType(t) = field else {
+                polars_bail!(ComputeError: "frame table: nested column {}", field.get_field_info().name);
+            };
+            codecs.push(if raw.contains(&t.field_info.name.as_str()) { CompressionOptions::Uncompressed } else { COMPRESSION });
+            types.push(t.clone());
+        }
+        Ok(TableLayout { schema: SchemaRef::new(schema), types, codecs })
+    }
+
+    /// Encode `rows` rows given column by column in schema order (slices of length `rows`).
+    pub fn encode(&self, rows: usize, columns: &[Values]) -> PolarsResult<TablePages> {
+        if columns.len() != self.types.len() {
+            polars_bail!(ComputeError: "frame table: {} column(s) for {} in the schema", columns.len(), self.types.len());
+        }
+        let mut out = Vec::new();
+        if rows > 0 {
+            out.reserve(columns.len());
+            for ((values, t), &codec) in columns.iter().zip(&self.types).zip(&self.codecs) {
+                out.push(vec![compress(page(rows, *values, t)?, Vec::new(), codec)?]);
+            }
+        }
+        Ok(TablePages { schema: self.schema.clone(), rows, columns: out })
+    }
+}
+
+/// One data page (format version 1, the optional column's definition levels first: all set).
+/// PLAIN pages are written here; DELTA_BINARY_PACKED ones by polars ([`delta_page`]).
+fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
+    let mut buf = Vec::new();
+    write_def_levels(&mut buf, true, None, rows, Version::V1)?;
+    let repeat = |buf: &mut Vec<u8>, bytes: &[u8]| {
+        buf.reserve(rows * bytes.len());
+        for _ in 0..rows {
+            buf.extend_from_slice(bytes);
+        }
+    };
+    let check = |len: usize| {
+        if len == rows {
+            Ok(())
+        } else {
+            Err(PolarsError::ComputeError(format!("frame table: column {} has {len} values for {rows} rows", t.field_info.name).into()))
+        }
+    };
+    match values {
+        Values::Str(v) => {
+            let mut one = (v.len() as u32).to_le_bytes().to_vec();
+            one.extend_from_slice(v.as_bytes());
+            repeat(&mut buf, &one);
+        }
+        Values::U32(v) => repeat(&mut buf, &v.to_le_bytes()),
+        Values::U64(v) => repeat(&mut buf, &v.to_le_bytes()),
+        Values::F64(v) => repeat(&mut buf, &v.to_le_bytes()),
+        Values::Delta(v) => {
+            check(v.len())?;
+            return delta_page(UInt32Chunked::from_slice(PlSmallStr::EMPTY, v), t);
+        }
+        Values::DeltaU16(v) => {
+            check(v.len())?;
+            return delta_page(UInt32Chunked::from_vec(PlSmallStr::EMPTY, v.iter().map(|&x| u32::from(x)).collect()), t);
+        }
+        Values::Bool(v) => {
+            check(v.len())?;
+            // bit-packed, least significant bit first
+            buf.extend(v.chunks(8).map(|c| c.iter().enumerate().fold(0u8, |b, (i, &x)| b | (x as u8) << i)));
+        }
+        Values::F32(v) => {
+            check(v.len())?;
+            let start = buf.len();
+            buf.resize(start + 4 * rows, 0);
+            for (dst, &x) in buf[start..].chunks_exact_mut(4).zip(v) {
+                dst.copy_from_slice(&(x as f32).to_le_bytes());
+            }
+        }
+    }
+    let header = DataPageHeader::V1(DataPageHeaderV1 {
+        num_values: rows as i32,
+        encoding: Encoding::Plain.into(),
+        definition_level_encoding: Encoding::Rle.into(),
+        repetition_level_encoding: Encoding::Rle.into(),
+        statistics: None,
+    });
+    Ok(Page::Data(DataPage::new(header, CowBuffer::Owned(buf), Descriptor { primitive_type: t.clone(), max_def_level: 0, max_rep_level: 0 }, rows)))
+}
+
+/// A DELTA_BINARY_PACKED page through polars' encoder (not public on its own).
+fn delta_page(values: UInt32Chunked, t: &PrimitiveType) -> PolarsResult<Page> {
+    let options = WriteOptions { statistics: StatisticsOptions::empty(), version: Version::V1, compression: COMPRESSION, data_page_size: None };
+    let mut pages = array_to_columns(&values.chunks()[0], ParquetType::PrimitiveType(t.clone()), options, &[Encoding::DeltaBinaryPacked])?;
+    match pages.pop().and_then(|mut p| p.next()) {
+        Some(page) => page,
+        None => polars_bail!(ComputeError: "frame table: no page for column {}", t.field_info.name),
+    }
+}
+
+/// Encode the rows of a DataFrame (single chunk per column; frames.parquet, a row per frame)
+/// into PLAIN pages compressed with [`COMPRESSION`].
+pub fn encode(df: &DataFrame) -> PolarsResult<TablePages> {
     let schema = df.schema().clone();
     let rows = df.height();
     let mut columns = Vec::new();
@@ -64,13 +199,10 @@ pub fn encode(df: &DataFrame, raw: &[&str], delta: &[&str]) -> PolarsResult<Tabl
         columns.reserve(df.width());
         for batch in df.iter_chunks(CompatLevel::newest(), false) {
             for (array, type_) in batch.columns().iter().zip(parquet.fields()) {
-                let name = type_.get_field_info().name.as_str();
-                let encoding = if delta.contains(&name) && is_integer(array) { Encoding::DeltaBinaryPacked } else { Encoding::Plain };
-                let codec = if raw.contains(&name) { CompressionOptions::Uncompressed } else { COMPRESSION };
-                for pages in array_to_columns(array, type_.clone(), options, &[encoding])? {
+                for pages in array_to_columns(array, type_.clone(), options, &[Encoding::Plain])? {
                     let mut col = Vec::with_capacity(1);
                     for page in pages {
-                        col.push(compress(page?, Vec::new(), codec)?);
+                        col.push(compress(page?, Vec::new(), COMPRESSION)?);
                     }
                     columns.push(col);
                 }
@@ -83,10 +215,48 @@ pub fn encode(df: &DataFrame, raw: &[&str], delta: &[&str]) -> PolarsResult<Tabl
     Ok(TablePages { schema, rows, columns })
 }
 
-fn is_integer(array: &ArrayRef) -> bool {
-    use polars::prelude::ArrowDataType as A;
-    matches!(
-        array.dtype(),
-        A::Int8 | A::Int16 | A::Int32 | A::Int64 | A::UInt8 | A::UInt16 | A::UInt32 | A::UInt64
-    )
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Write the pages as one row group the way `cells analyze` does (no statistics) and read
+    /// the file back.
+    fn round_trip(schema: &Schema, pages: TablePages) -> DataFrame {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.parquet");
+        let mut w = ParquetWriter::new(std::fs::File::create(&path).unwrap())
+            .with_statistics(polars::prelude::StatisticsOptions::empty())
+            .batched(schema)
+            .unwrap();
+        w.write_row_group(pages.rows as u64, &pages.columns).unwrap();
+        w.finish().unwrap();
+        ParquetReader::new(std::fs::File::open(&path).unwrap()).finish().unwrap()
+    }
+
+    #[test]
+    fn pages_read_back_as_the_values() {
+        let schema = Schema::from_iter([
+            Field::new("run".into(), DataType::String),
+            Field::new("n".into(), DataType::UInt32),
+            Field::new("t".into(), DataType::Float64),
+            Field::new("k".into(), DataType::UInt32),
+            Field::new("f".into(), DataType::UInt32),
+            Field::new("b".into(), DataType::Boolean),
+            Field::new("x".into(), DataType::Float32),
+        ]);
+        let layout = TableLayout::new(schema.clone(), &["x"]).unwrap();
+        let (k, f, b, x) = ([3u32, 4, 5, 300, 7, 3, 3, 9, 12], [0u16, 4, 4, 32, 0, 0, 1, 0, 8], [true, false, true, true, false, false, false, true, true], [0.1f64, -2.5, f64::NAN, 1e-30, 3.0, -0.0, 7.25, 1e38, 0.3]);
+        let cols = [Values::Str("run-a"), Values::U32(64), Values::F64(0.125), Values::Delta(&k), Values::DeltaU16(&f), Values::Bool(&b), Values::F32(&x)];
+        let df = round_trip(&schema, layout.encode(9, &cols).unwrap());
+        assert_eq!(df.schema(), &SchemaRef::new(schema));
+        let col = |n: &str| df.column(n).unwrap().as_materialized_series().clone();
+        assert!(col("run").str().unwrap().iter().all(|s| s == Some("run-a")));
+        assert!(col("n").u32().unwrap().iter().all(|v| v == Some(64)));
+        assert!(col("t").f64().unwrap().iter().all(|v| v == Some(0.125)));
+        assert_eq!(col("k").u32().unwrap().iter().flatten().collect::<Vec<_>>(), k);
+        assert_eq!(col("f").u32().unwrap().iter().flatten().collect::<Vec<_>>(), f.map(u32::from));
+        assert_eq!(col("b").bool().unwrap().iter().flatten().collect::<Vec<_>>(), b);
+        let xs: Vec<u32> = col("x").f32().unwrap().iter().map(|v| v.unwrap().to_bits()).collect();
+        assert_eq!(xs, x.map(|v| (v as f32).to_bits()));
+    }
 }

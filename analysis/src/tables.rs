@@ -41,14 +41,14 @@
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{LazyLock, Mutex};
 
 use polars::prelude::*;
 
 use polars_parquet::write::CompressedPage;
 
 use crate::frame_analysis::{CellColumns, FrameResult, GrainColumns, K_BINS, K_MAX};
-use crate::table_pages::{self, TablePages};
+use crate::table_pages::{self, TableLayout, TablePages, Values};
 use crate::{Error, Result};
 
 /// Run-constant metadata written with every row.
@@ -112,55 +112,58 @@ const CELL_F32: [(&str, fn(&CellColumns) -> &Vec<f64>); 17] = [
 /// ellipse and compress well.
 const CELL_RAW: [&str; 12] = ["area", "cx", "cy", "sxx", "sxy", "syy", "s1", "s2", "p", "h", "ratio", "theta_s"];
 const GRAIN_RAW: [&str; 4] = ["a_p", "sxx", "sxy", "syy"];
-/// Varying integer columns, DELTA_BINARY_PACKED (see [`crate::table_pages`]).
-const CELL_DELTA: [&str; 2] = ["k", "flags"];
-const GRAIN_DELTA: [&str; 2] = ["id", "contacts"];
 
 /// Float32 grain columns, in table order.
 const GRAIN_F32: [(&str, fn(&GrainColumns) -> &Vec<f64>); 4] =
     [("a_p", |g| &g.a_p), ("sxx", |g| &g.sxx), ("sxy", |g| &g.sxy), ("syy", |g| &g.syy)];
 
-fn owned<T: PolarsNumericType>(name: &str, v: Vec<T::Native>) -> Column {
-    ChunkedArray::<T>::from_vec(name.into(), v).into_series().into()
+/// The columns every cells and grains row starts with: run constants, then frame constants.
+fn leading_fields() -> Vec<Field> {
+    [
+        ("run", DataType::String),
+        ("sides", DataType::UInt32),
+        ("friction", DataType::Float64),
+        ("seed", DataType::UInt64),
+        ("frame", DataType::UInt64),
+        ("time", DataType::Float64),
+        ("strain", DataType::Float64),
+    ]
+    .into_iter()
+    .map(|(n, t)| Field::new(n.into(), t))
+    .collect()
 }
 
-fn f32_col(name: &str, v: &[f64]) -> Column {
-    owned::<Float32Type>(name, v.iter().map(|&x| x as f32).collect())
+fn leading_values<'a>(meta: &'a RunMeta, r: &FrameResult) -> [Values<'a>; 7] {
+    [
+        Values::Str(&meta.run),
+        Values::U32(meta.sides),
+        Values::F64(meta.friction),
+        Values::U64(meta.seed),
+        Values::U64(r.row.frame),
+        Values::F64(r.row.time),
+        Values::F64(r.row.strain),
+    ]
 }
 
-/// One frame's rows of cells.parquet (values converted to their stored types).
-pub fn cells_df(meta: &RunMeta, r: &FrameResult) -> Result<DataFrame> {
-    let (row, c) = (&r.row, &r.cells);
-    let h = c.len();
-    let mut cols = meta_cols(meta, h);
-    cols.push(owned::<UInt64Type>("frame", vec![row.frame; h]));
-    cols.push(owned::<Float64Type>("time", vec![row.time; h]));
-    cols.push(owned::<Float64Type>("strain", vec![row.strain; h]));
-    cols.push(owned::<UInt32Type>("k", c.k.clone()));
-    for (name, get) in CELL_F32.iter() {
-        cols.push(f32_col(name, get(c)));
-    }
-    cols.push(owned::<UInt32Type>("flags", c.flags.iter().map(|&f| f as u32).collect()));
-    DataFrame::new(h, cols).map_err(perr("cells"))
-}
+/// Layout of cells.parquet: `k` and `flags` (UInt32) are delta-encoded, the f32 columns Float32.
+static CELLS: LazyLock<TableLayout> = LazyLock::new(|| {
+    let mut f = leading_fields();
+    f.push(Field::new("k".into(), DataType::UInt32));
+    f.extend(CELL_F32.iter().map(|(n, _)| Field::new((*n).into(), DataType::Float32)));
+    f.push(Field::new("flags".into(), DataType::UInt32));
+    TableLayout::new(Schema::from_iter(f), &CELL_RAW).expect("the cells schema has a Parquet layout")
+});
 
-/// One frame's rows of grains.parquet.
-pub fn grains_df(meta: &RunMeta, r: &FrameResult) -> Result<DataFrame> {
-    let (row, g) = (&r.row, &r.grains);
-    let h = g.id.len();
-    let mut cols = meta_cols(meta, h);
-    cols.push(owned::<UInt64Type>("frame", vec![row.frame; h]));
-    cols.push(owned::<Float64Type>("time", vec![row.time; h]));
-    cols.push(owned::<Float64Type>("strain", vec![row.strain; h]));
-    cols.push(owned::<UInt32Type>("id", g.id.clone()));
-    cols.push(Column::new("rattler".into(), g.rattler.as_slice()));
-    cols.push(owned::<UInt32Type>("contacts", g.contacts.clone()));
-    cols.push(Column::new("touches_outer".into(), g.touches_outer.as_slice()));
-    for (name, get) in GRAIN_F32.iter() {
-        cols.push(f32_col(name, get(g)));
-    }
-    DataFrame::new(h, cols).map_err(perr("grains"))
-}
+/// Layout of grains.parquet: `id` and `contacts` (UInt32) are delta-encoded.
+static GRAINS: LazyLock<TableLayout> = LazyLock::new(|| {
+    let mut f = leading_fields();
+    f.push(Field::new("id".into(), DataType::UInt32));
+    f.push(Field::new("rattler".into(), DataType::Boolean));
+    f.push(Field::new("contacts".into(), DataType::UInt32));
+    f.push(Field::new("touches_outer".into(), DataType::Boolean));
+    f.extend(GRAIN_F32.iter().map(|(n, _)| Field::new((*n).into(), DataType::Float32)));
+    TableLayout::new(Schema::from_iter(f), &GRAIN_RAW).expect("the grains schema has a Parquet layout")
+});
 
 /// One frame's rows of cells.parquet and grains.parquet as Parquet pages (see
 /// [`crate::table_pages`]); built on the analysis worker that analysed the frame.
@@ -172,8 +175,21 @@ pub struct FramePages {
 impl FramePages {
     /// Encode one frame's rows (`with_grains`: also grains.parquet).
     pub fn encode(meta: &RunMeta, r: &FrameResult, with_grains: bool) -> Result<FramePages> {
-        let cells = table_pages::encode(&cells_df(meta, r)?, &CELL_RAW, &CELL_DELTA).map_err(perr("cells"))?;
-        let grains = if with_grains { Some(table_pages::encode(&grains_df(meta, r)?, &GRAIN_RAW, &GRAIN_DELTA).map_err(perr("grains"))?) } else { None };
+        let c = &r.cells;
+        let mut cols = leading_values(meta, r).to_vec();
+        cols.push(Values::Delta(&c.k));
+        cols.extend(CELL_F32.iter().map(|(_, get)| Values::F32(get(c))));
+        cols.push(Values::DeltaU16(&c.flags));
+        let cells = CELLS.encode(c.len(), &cols).map_err(perr("cells"))?;
+        let grains = if with_grains {
+            let g = &r.grains;
+            let mut cols = leading_values(meta, r).to_vec();
+            cols.extend([Values::Delta(&g.id), Values::Bool(&g.rattler), Values::Delta(&g.contacts), Values::Bool(&g.touches_outer)]);
+            cols.extend(GRAIN_F32.iter().map(|(_, get)| Values::F32(get(g))));
+            Some(GRAINS.encode(g.id.len(), &cols).map_err(perr("grains"))?)
+        } else {
+            None
+        };
         Ok(FramePages { cells, grains })
     }
 }
@@ -378,7 +394,7 @@ impl Sinks {
                 self.grains.write_pages(&mut b.grains)?;
             }
             let mut frames = PendingPages::default();
-            frames.push(table_pages::encode(&b.take_frames()?, &[], &[]).map_err(perr("frames"))?);
+            frames.push(table_pages::encode(&b.take_frames()?).map_err(perr("frames"))?);
             self.frames.write_pages(&mut frames)?;
         }
         Ok(())
