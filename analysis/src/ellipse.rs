@@ -71,9 +71,10 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
     for i in 0..k {
         let (x, y) = ((xs[i] - cx) * inv, (ys[i] - cy) * inv);
         let r = [x * x + y * y, x * x - y * y, 2.0 * x * y];
+        // N is symmetric: the upper triangle only (r[a] r[b] and r[b] r[a] are the same float)
         for a in 0..3 {
             rhs[a] += r[a];
-            for b in 0..3 {
+            for b in a..3 {
                 nm[a][b] += r[a] * r[b];
             }
         }
@@ -81,6 +82,7 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
         sxy += x * y;
         syy += y * y;
     }
+    (nm[1][0], nm[2][0], nm[2][1]) = (nm[0][1], nm[0][2], nm[1][2]);
     // Conditioning of the fit: λ_min/λ_max of the normal matrix. Four points near a centred
     // parallelogram (any k = 4 cell whose contacts sit near the midpoints of its grain
     // quadrilateral, by Varignon's theorem) leave a one-parameter family of ellipses almost
@@ -88,10 +90,7 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
     // k = 4: three parameters from four points nearly interpolate, and the conic through them
     // is as often a needle (α in the hundreds on recorded packings) as an ellipse → moments
     // (and the eigenvalues, an acos and two cos, are not needed).
-    let well = k >= 5 && {
-        let ev = sym3_eigenvalues(nm);
-        ev[2] > COND_MIN * ev[0]
-    };
+    let well = k >= 5 && well_conditioned(nm);
     let q = if well { solve_normal(nm, rhs) } else { [f64::NAN; 3] };
     let [u, v, w] = q;
     // conic matrix [[u+v, w], [w, u−v]]: eigenvalues u ± √(v² + w²)
@@ -130,6 +129,30 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
 /// Smallest accepted λ_min/λ_max of the 3×3 normal matrix of the conic fit (unit-RMS coordinates,
 /// basis (x² + y², x² − y², 2xy)); below it the fit falls back to the second-moment ellipse.
 pub const COND_MIN: f64 = 1e-3;
+
+/// λ_min/λ_max > [`COND_MIN`] for the normal matrix N (symmetric, positive semi-definite),
+/// decided by the closed-form eigenvalues ([`sym3_eigenvalues`]: an acos and two cos) only where
+/// a cheap bound cannot settle it.
+///
+/// With c2 = λ1λ2 + λ1λ3 + λ2λ3 (the sum of N's principal 2×2 minors) and tr = λ1 + λ2 + λ3,
+/// λ_min = det/(λ_mid λ_max) ≥ det/c2 and λ_max ≤ tr, so λ_min/λ_max ≥ det/(c2 tr). Where that
+/// bound exceeds twice the threshold (and det > 1e-8 tr³, so det and c2 carry no cancellation
+/// error), the eigenvalue test passes too: the closed form is accurate to ~1e-7 λ_max even near
+/// a double eigenvalue, far inside the factor-2 margin. The decision is therefore the one the
+/// eigenvalues alone make, bit for bit in the fitted values.
+fn well_conditioned(nm: [[f64; 3]; 3]) -> bool {
+    let c00 = nm[1][1] * nm[2][2] - nm[1][2] * nm[2][1];
+    let c01 = nm[1][2] * nm[2][0] - nm[1][0] * nm[2][2];
+    let c02 = nm[1][0] * nm[2][1] - nm[1][1] * nm[2][0];
+    let det = nm[0][0] * c00 + nm[0][1] * c01 + nm[0][2] * c02;
+    let tr = nm[0][0] + nm[1][1] + nm[2][2];
+    let c2 = c00 + (nm[0][0] * nm[2][2] - nm[0][2] * nm[2][0]) + (nm[0][0] * nm[1][1] - nm[0][1] * nm[1][0]);
+    if det > 1e-8 * tr * tr * tr && det > 2.0 * COND_MIN * c2 * tr {
+        return true;
+    }
+    let ev = sym3_eigenvalues(nm);
+    ev[2] > COND_MIN * ev[0]
+}
 
 /// Eigenvalues of a symmetric 3×3 matrix, descending (closed form, Smith 1961).
 pub fn sym3_eigenvalues(a: [[f64; 3]; 3]) -> [f64; 3] {
@@ -273,6 +296,28 @@ mod tests {
         let c = sym3_eigenvalues(m);
         for i in 0..3 {
             assert!((l[i] - c[i]).abs() < 1e-12, "{l:?} {c:?}");
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn conditioning_bound_agrees_with_the_eigenvalues(
+            pts in proptest::collection::vec((-1.0f64..1.0, -1.0f64..1.0), 5..12),
+            squash in 1e-4f64..1.0,
+        ) {
+            // normal matrices of real fits, from round to nearly degenerate
+            let mut nm = [[0.0f64; 3]; 3];
+            for &(x, y) in &pts {
+                let y = y * squash;
+                let r = [x * x + y * y, x * x - y * y, 2.0 * x * y];
+                for a in 0..3 {
+                    for b in 0..3 {
+                        nm[a][b] += r[a] * r[b];
+                    }
+                }
+            }
+            let ev = sym3_eigenvalues(nm);
+            prop_assert_eq!(well_conditioned(nm), ev[2] > COND_MIN * ev[0]);
         }
     }
 

@@ -202,9 +202,9 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     let mut grains = GrainColumns {
         id: frame.particles.id.clone(),
         rattler: rat.active_grain.iter().map(|&a| !a).collect(),
-        contacts: rat.degree.clone(),
-        touches_outer: q.touches_outer.clone(),
-        a_p: q.a_p.clone(),
+        contacts: rat.degree,
+        touches_outer: q.touches_outer,
+        a_p: q.a_p,
         ..Default::default()
     };
     grains.sxx = gsig.iter().map(|s| s[0]).collect();

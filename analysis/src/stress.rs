@@ -106,8 +106,12 @@ pub fn principal(s: [f64; 3]) -> Principal {
 }
 
 /// Wrap an axial angle to (−90°, 90°] [deg].
+///
+/// `a % 180` is a libm `fmod` call (tens of ns, three per cell); for |a| < 180° — every angle
+/// this crate wraps except differences of two wrapped angles near ±180° — it returns `a`
+/// itself (fmod is exact and keeps the sign, −0 included), so it is skipped there.
 pub fn wrap_deg(a: f64) -> f64 {
-    let mut x = a % 180.0;
+    let mut x = if a.abs() < 180.0 { a } else { a % 180.0 };
     if x <= -90.0 {
         x += 180.0;
     } else if x > 90.0 {
@@ -232,6 +236,17 @@ mod tests {
             if a - b > 1e-6 {
                 prop_assert!(wrap_deg(p.theta_deg - th).abs() < 1e-6);
             }
+        }
+
+        #[test]
+        fn wrap_skips_fmod_without_changing_a_bit(a in -179.999f64..179.999) {
+            let mut x = a % 180.0;
+            if x <= -90.0 {
+                x += 180.0;
+            } else if x > 90.0 {
+                x -= 180.0;
+            }
+            prop_assert_eq!(wrap_deg(a).to_bits(), x.to_bits());
         }
 
         #[test]
