@@ -32,7 +32,8 @@
 
 use polars::prelude::*;
 use polars_parquet::parquet::metadata::Descriptor;
-use polars_parquet::parquet::page::{DataPage, DataPageHeader, DataPageHeaderV1};
+use polars_parquet::parquet::compression::Compression;
+use polars_parquet::parquet::page::{CompressedDataPage, DataPage, DataPageHeader, DataPageHeaderV1};
 use polars_parquet::parquet::schema::types::PrimitiveType;
 use polars_parquet::parquet::CowBuffer;
 use polars_parquet::write::{
@@ -106,7 +107,11 @@ impl TableLayout {
         if rows > 0 {
             out.reserve(columns.len());
             for ((values, t), &codec) in columns.iter().zip(&self.types).zip(&self.codecs) {
-                out.push(vec![compress(page(rows, *values, t)?, Vec::new(), codec)?]);
+                let page = match constant(*values) {
+                    Some(one) if codec == CompressionOptions::Lz4Raw && rows >= 16 && one.len() <= u16::MAX as usize => constant_page(rows, &one, t)?,
+                    _ => compress(page(rows, *values, t)?, Vec::new(), codec)?,
+                };
+                out.push(vec![page]);
             }
         }
         Ok(TablePages { schema: self.schema.clone(), rows, columns: out })
@@ -170,6 +175,70 @@ fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
         statistics: None,
     });
     Ok(Page::Data(DataPage::new(header, CowBuffer::Owned(buf), Descriptor { primitive_type: t.clone(), max_def_level: 0, max_rep_level: 0 }, rows)))
+}
+
+/// The PLAIN bytes of the value of a constant column.
+fn constant(values: Values) -> Option<Vec<u8>> {
+    Some(match values {
+        Values::Str(v) => {
+            let mut one = (v.len() as u32).to_le_bytes().to_vec();
+            one.extend_from_slice(v.as_bytes());
+            one
+        }
+        Values::U32(v) => v.to_le_bytes().to_vec(),
+        Values::U64(v) => v.to_le_bytes().to_vec(),
+        Values::F64(v) => v.to_le_bytes().to_vec(),
+        _ => return None,
+    })
+}
+
+/// The LZ4_RAW page of a constant column (`rows` ≥ 16 copies of the PLAIN bytes `one`, at most
+/// 65535 of them: an LZ4 match offset is 16 bits), with
+/// the LZ4 block written directly instead of searched for: the page is the definition levels
+/// D and `one` repeated, i.e. the literals D + `one`, one match of the period |one| up to the
+/// last 12 bytes, and those 12 as literals (the LZ4 block format ends with at least 5 literal
+/// bytes and starts its last match at least 12 bytes before the end). Compressing the
+/// repeated bytes instead cost more than all other page work of a frame together.
+fn constant_page(rows: usize, one: &[u8], t: &PrimitiveType) -> PolarsResult<CompressedPage> {
+    const TAIL: usize = 12;
+    let mut head = Vec::new();
+    write_def_levels(&mut head, true, None, rows, Version::V1)?;
+    let levels = head.len();
+    head.extend_from_slice(one);
+    let total = levels + rows * one.len();
+    let (lit, period) = (head.len(), one.len());
+    // rows ≥ 16 copies: the match covers at least 15 periods minus the tail, well above LZ4's 4
+    let matched = total - TAIL - lit;
+    // an LZ4 length: 4 bits in the token, the rest in 255-bytes
+    let ext = |out: &mut Vec<u8>, mut n: usize| {
+        while n >= 255 {
+            out.push(255);
+            n -= 255;
+        }
+        out.push(n as u8);
+    };
+    let mut block = Vec::with_capacity(lit + 32);
+    let (ml, ll) = (matched - 4, lit);
+    block.push(((ll.min(15) as u8) << 4) | ml.min(15) as u8);
+    if ll >= 15 {
+        ext(&mut block, ll - 15);
+    }
+    block.extend_from_slice(&head);
+    block.extend_from_slice(&(period as u16).to_le_bytes());
+    if ml >= 15 {
+        ext(&mut block, ml - 15);
+    }
+    block.push((TAIL as u8) << 4);
+    block.extend((total - TAIL..total).map(|i| one[(i - levels) % period]));
+    let header = DataPageHeader::V1(DataPageHeaderV1 {
+        num_values: rows as i32,
+        encoding: Encoding::Plain.into(),
+        definition_level_encoding: Encoding::Rle.into(),
+        repetition_level_encoding: Encoding::Rle.into(),
+        statistics: None,
+    });
+    let descriptor = Descriptor { primitive_type: t.clone(), max_def_level: 0, max_rep_level: 0 };
+    Ok(CompressedPage::Data(CompressedDataPage::new(header, CowBuffer::Owned(block), Compression::Lz4Raw, total, descriptor, rows)))
 }
 
 /// A DELTA_BINARY_PACKED page through polars' encoder (not public on its own).
@@ -258,5 +327,26 @@ mod tests {
         assert_eq!(col("b").bool().unwrap().iter().flatten().collect::<Vec<_>>(), b);
         let xs: Vec<u32> = col("x").f32().unwrap().iter().map(|v| v.unwrap().to_bits()).collect();
         assert_eq!(xs, x.map(|v| (v as f32).to_bits()));
+    }
+
+    #[test]
+    fn constant_pages_of_any_length_read_back() {
+        let schema = Schema::from_iter([
+            Field::new("run".into(), DataType::String),
+            Field::new("n".into(), DataType::UInt32),
+            Field::new("t".into(), DataType::Float64),
+        ]);
+        let layout = TableLayout::new(schema.clone(), &[]).unwrap();
+        let names = ["r", "a-run-name-longer-than-fifteen-bytes"];
+        for rows in [16, 17, 100, 1000, 4321] {
+            for name in names {
+                let df = round_trip(&schema, layout.encode(rows, &[Values::Str(name), Values::U32(7), Values::F64(-1.5e-3)]).unwrap());
+                assert_eq!(df.height(), rows);
+                let col = |n: &str| df.column(n).unwrap().as_materialized_series().clone();
+                assert!(col("run").str().unwrap().iter().all(|s| s == Some(name)), "{rows} {name}");
+                assert!(col("n").u32().unwrap().iter().all(|v| v == Some(7)));
+                assert!(col("t").f64().unwrap().iter().all(|v| v == Some(-1.5e-3)));
+            }
+        }
     }
 }
