@@ -9,8 +9,9 @@
 //! and the table thread only appends whole row groups of such pages to the file
 //! ([`crate::tables::ParquetSink::write_pages`]). The pages are written straight from the
 //! analysis columns ([`TableLayout::encode`]: format version 1 data pages of optional columns,
-//! as polars writes them, compressed by polars' codec); building a DataFrame per frame and
-//! running it through polars' generic array encoder cost more than the encoding itself.
+//! as polars writes them, compressed by polars' codec, but for the constant columns, whose LZ4
+//! block is written directly: [`constant_page`]); building a DataFrame per frame and running it
+//! through polars' generic array encoder cost more than the encoding itself.
 //!
 //! **Encoding.** DELTA_BINARY_PACKED for the varying integer columns (`k`, `flags`, `id`,
 //! `contacts`: consecutive or small, a few bits per value; PLAIN + LZ4 left grains.parquet 33 %
