@@ -158,6 +158,79 @@ pub fn clip_by_line(
     true
 }
 
+/// Vertex room of a [`SmallPoly`]: a branch-free clip of a polygon of n vertices writes up to
+/// 2n slots, and the overlap of two polygons of at most
+/// [`super::overlap::SMALL_POLYGON`] sides has at most 2·8 = 16 vertices.
+pub const SMALL_ROOM: usize = 32;
+
+/// A labelled convex polygon of at most [`SMALL_ROOM`]/2 vertices in fixed, stack-held
+/// buffers: the whole-polygon clipping of small polygons ([`clip_small`]) without the bounds
+/// bookkeeping of the growable [`ClipPoly`].
+#[derive(Clone, Copy, Debug)]
+pub struct SmallPoly {
+    pub x: [f64; SMALL_ROOM],
+    pub y: [f64; SMALL_ROOM],
+    pub o: [u8; SMALL_ROOM],
+    pub len: usize,
+}
+
+impl Default for SmallPoly {
+    fn default() -> SmallPoly {
+        SmallPoly {
+            x: [0.0; SMALL_ROOM],
+            y: [0.0; SMALL_ROOM],
+            o: [0; SMALL_ROOM],
+            len: 0,
+        }
+    }
+}
+
+impl SmallPoly {
+    /// Summary of this polygon ([`summarize`]).
+    #[inline]
+    pub fn summarize(&self) -> Option<Overlap> {
+        let n = self.len;
+        summarize_vertices(&self.x[..n], &self.y[..n], &self.o[..n])
+    }
+}
+
+/// The branch-free [`clip_by_line`] on fixed buffers, in one pass: the side of each vertex is
+/// computed once, as the far end of its incoming edge, and carried to its outgoing edge, and
+/// the output is written while the sides are found; when no vertex lies outside (a no-op
+/// clip) it returns false and `dst` is to be ignored. The points and labels are those of
+/// [`clip_by_line`] to the bit (same operations in the same order). `src.len` must be at most
+/// [`SMALL_ROOM`]/2.
+#[inline]
+pub fn clip_small(src: &SmallPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mut SmallPoly) -> bool {
+    let n = src.len;
+    debug_assert!(n <= SMALL_ROOM / 2);
+    let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+    let (sx, sy, so) = (&src.x, &src.y, &src.o);
+    let side = |k: usize| ex * (sy[k] - a[1]) - ey * (sx[k] - a[0]);
+    let mut sp = side(0);
+    let mut any_out = sp < 0.0;
+    let mut w = 0;
+    for k in 0..n {
+        let k1 = if k + 1 == n { 0 } else { k + 1 };
+        let sq = side(k1);
+        any_out |= sq < 0.0;
+        let (px, py, lab) = (sx[k], sy[k], so[k]);
+        let p_in = sp >= 0.0;
+        dst.x[w] = px;
+        dst.y[w] = py;
+        dst.o[w] = lab;
+        w += p_in as usize;
+        let f = sp / (sp - sq);
+        dst.x[w] = px + f * (sx[k1] - px);
+        dst.y[w] = py + f * (sy[k1] - py);
+        dst.o[w] = if p_in { owner } else { lab };
+        w += (p_in != (sq >= 0.0)) as usize;
+        sp = sq;
+    }
+    dst.len = w;
+    any_out
+}
+
 /// Area, force point and contact line of an overlap polygon.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Overlap {
@@ -179,10 +252,17 @@ pub struct Overlap {
 /// area-weighted contact line (module docs). `None` if the area is not positive.
 pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
     let n = p.len;
-    if n < 3 {
+    summarize_vertices(&p.x[..n], &p.y[..n], &p.o[..n])
+}
+
+/// [`summarize`] of the polygon with vertices (`px`, `py`) and outgoing-edge owners `po`
+/// (equal lengths), wherever they are stored.
+#[inline]
+pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> {
+    let n = px.len();
+    if n < 3 || py.len() != n || po.len() != n {
         return None;
     }
-    let (px, py, po) = (&p.x[..n], &p.y[..n], &p.o[..n]);
     let (x0, y0) = (px[0], py[0]);
     let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
     for k in 1..n - 1 {

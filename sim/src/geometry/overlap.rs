@@ -26,7 +26,9 @@
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 
 use super::angle::{coarse_atan2, SELECT_MARGIN};
-use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
+use super::clip::{
+    clip_by_line, clip_small, summarize, ClipPoly, Overlap, SmallPoly, ARTIFICIAL, OWNER_A, OWNER_B, SMALL_ROOM,
+};
 use super::separation::{chains_gap, facing_edges_gap};
 use super::shape::UnitPolygon;
 use std::f64::consts::PI;
@@ -61,6 +63,8 @@ impl<'a> PolygonRef<'a> {
 pub struct Scratch {
     clip: ClipPoly,
     work: [ClipPoly; 2],
+    /// A, B and the work polygon of [`small_overlap`].
+    small: [SmallPoly; 3],
 }
 
 /// The edges of a polygon that can touch its neighbour: `edges` edges starting at vertex `start`,
@@ -330,6 +334,96 @@ pub fn polygon_overlap_or_gap(
             return Err(gap);
         }
     }
+    if a.unit.dirs.len() <= SMALL_POLYGON && b.unit.dirs.len() <= SMALL_POLYGON {
+        if let Some(r) = small_overlap(a, &fa, b, &fb, &mut s.small) {
+            return r;
+        }
+    }
+    clip_overlap(a, &fa, b, &fb, s)
+}
+
+/// Vertices of the whole polygon `p` relative to `origin`, labelled `owner`, in the order of
+/// [`build_fan`] (from the vertex before `nearest`), into fixed buffers.
+#[inline]
+fn place_small(p: &PolygonRef<'_>, nearest: usize, origin: [f64; 2], owner: u8, out: &mut SmallPoly) {
+    let dirs = &p.unit.dirs[..];
+    let n = dirs.len();
+    let (ox, oy) = (p.c[0] - origin[0], p.c[1] - origin[1]);
+    let (rc, rs) = (p.r * p.cs[0], p.r * p.cs[1]);
+    let mut k = if nearest == 0 { n - 1 } else { nearest - 1 };
+    for e in 0..n.min(SMALL_ROOM) {
+        let u = dirs[k];
+        out.x[e] = ox + rc * u[0] - rs * u[1];
+        out.y[e] = oy + rs * u[0] + rc * u[1];
+        out.o[e] = owner;
+        k += 1;
+        if k == n {
+            k = 0;
+        }
+    }
+    out.len = n;
+}
+
+/// The overlap of two whole polygons of at most [`SMALL_POLYGON`] sides: the clipping of
+/// [`clip_overlap`] (A clipped by the lines of B from the one facing A on, the lines that A's
+/// disc lies inside skipped) on the fixed buffers of [`SmallPoly`] with the one-pass
+/// [`clip_small`], so the same operations in the same order and the same result to the bit,
+/// at less bookkeeping per vertex. `None` (then the caller uses [`clip_overlap`]) if a
+/// rounding-degenerate clip ever grew the polygon past [`SMALL_ROOM`]/2 vertices, which the
+/// buffers could not clip (in exact arithmetic it has at most N_A + N_B ≤ 16).
+#[inline]
+fn small_overlap(
+    a: &PolygonRef<'_>,
+    fa: &Facing,
+    b: &PolygonRef<'_>,
+    fb: &Facing,
+    small: &mut [SmallPoly; 3],
+) -> Option<Result<Overlap, f64>> {
+    let [pa, pb, pw] = small;
+    place_small(a, fa.nearest, a.c, OWNER_A, pa);
+    place_small(b, fb.nearest, a.c, OWNER_B, pb);
+    let (mut cur, mut nxt) = (pa, pw);
+    let reach2 = a.r * a.r * (1.0 + CLIP_SKIP_MARGIN);
+    let m = pb.len;
+    for k in 0..m {
+        let k1 = if k + 1 == m { 0 } else { k + 1 };
+        let p0 = [pb.x[k], pb.y[k]];
+        let p1 = [pb.x[k1], pb.y[k1]];
+        let (ex, ey) = (p1[0] - p0[0], p1[1] - p0[1]);
+        let centre_side = ey * p0[0] - ex * p0[1];
+        if centre_side > 0.0 && centre_side * centre_side > (ex * ex + ey * ey) * reach2 {
+            continue; // the whole disc of A lies inside this clip line: a no-op clip
+        }
+        if cur.len > SMALL_ROOM / 2 {
+            return None;
+        }
+        if clip_small(cur, p0, p1, OWNER_B, nxt) {
+            std::mem::swap(&mut cur, &mut nxt);
+            if cur.len < 3 {
+                return Some(Err(chains_gap(a, fa, b, fb)));
+            }
+        }
+    }
+    Some(match cur.summarize() {
+        Some(mut o) => {
+            o.centroid = [o.centroid[0] + a.c[0], o.centroid[1] + a.c[1]];
+            Ok(o)
+        }
+        None => Err(chains_gap(a, fa, b, fb)),
+    })
+}
+
+/// The overlap of A and B, facing each other as `fa`, `fb`, by clipping the fan (or whole
+/// polygon) of A with the lines of the fan (or whole polygon) of B on growable buffers: the
+/// general path, for polygons of any number of sides.
+fn clip_overlap(
+    a: &PolygonRef<'_>,
+    fa: &Facing,
+    b: &PolygonRef<'_>,
+    fb: &Facing,
+    s: &mut Scratch,
+) -> Result<Overlap, f64> {
+    let (fa, fb) = (*fa, *fb);
     let [w0, w1] = &mut s.work;
     build_fan(a, &fa, a.c, OWNER_A, w0);
     build_fan(b, &fb, a.c, OWNER_B, &mut s.clip);
