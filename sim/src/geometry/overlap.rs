@@ -63,8 +63,8 @@ impl<'a> PolygonRef<'a> {
 pub struct Scratch {
     clip: ClipPoly,
     work: [ClipPoly; 2],
-    /// A, B and the work polygon of [`small_overlap`].
-    small: [SmallPoly; 3],
+    /// The clipped polygon and the work polygon of [`small_overlap`].
+    small: [SmallPoly; 2],
 }
 
 /// The edges of a polygon that can touch its neighbour: `edges` edges starting at vertex `start`,
@@ -368,32 +368,51 @@ fn place_small(p: &PolygonRef<'_>, nearest: usize, origin: [f64; 2], owner: u8, 
 /// [`clip_overlap`] (A clipped by the lines of B from the one facing A on, the lines that A's
 /// disc lies inside skipped) on the fixed buffers of [`SmallPoly`] with the one-pass
 /// [`clip_small`], so the same operations in the same order and the same result to the bit,
-/// at less bookkeeping per vertex. `None` (then the caller uses [`clip_overlap`]) if a
-/// rounding-degenerate clip ever grew the polygon past [`SMALL_ROOM`]/2 vertices, which the
-/// buffers could not clip (in exact arithmetic it has at most N_A + N_B ≤ 16).
+/// at less bookkeeping per vertex. The skip is decided before B's vertices are placed: edge k
+/// of B lies on the line (x − c_B)·m_k = r_B·cos(π/N_B) (outward unit normal m_k), so A's disc
+/// lies inside it when (c_A − c_B)·m_k + r_A < r_B·cos(π/N_B), one dot product in B's frame;
+/// only the vertices of the lines kept are placed (for hexagons in contact about half).
+/// `None` (then the caller uses [`clip_overlap`]) if a rounding-degenerate clip ever grew the
+/// polygon past [`SMALL_ROOM`]/2 vertices, which the buffers could not clip (in exact
+/// arithmetic it has at most N_A + N_B ≤ 16).
 #[inline]
 fn small_overlap(
     a: &PolygonRef<'_>,
     fa: &Facing,
     b: &PolygonRef<'_>,
     fb: &Facing,
-    small: &mut [SmallPoly; 3],
+    small: &mut [SmallPoly; 2],
 ) -> Option<Result<Overlap, f64>> {
-    let [pa, pb, pw] = small;
+    let [pa, pw] = small;
     place_small(a, fa.nearest, a.c, OWNER_A, pa);
-    place_small(b, fb.nearest, a.c, OWNER_B, pb);
     let (mut cur, mut nxt) = (pa, pw);
-    let reach2 = a.r * a.r * (1.0 + CLIP_SKIP_MARGIN);
-    let m = pb.len;
-    for k in 0..m {
+    // c_A − c_B in B's frame, and the largest distance along m_k that keeps A's disc inside
+    let (c, s) = (b.cs[0], b.cs[1]);
+    let (gx, gy) = (a.c[0] - b.c[0], a.c[1] - b.c[1]);
+    let (lx, ly) = (gx * c + gy * s, gy * c - gx * s);
+    let inside = b.r * b.unit.apothem() - a.r * (1.0 + CLIP_SKIP_MARGIN);
+    let (dirs, normals) = (&b.unit.dirs[..], &b.unit.normals[..]);
+    let m = dirs.len();
+    let (ox, oy) = (b.c[0] - a.c[0], b.c[1] - a.c[1]);
+    let (rc, rs) = (b.r * c, b.r * s);
+    let vertex = |k: usize| {
+        let u = dirs[k];
+        [ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1]]
+    };
+    let mut k = if fb.nearest == 0 { m - 1 } else { fb.nearest - 1 };
+    // the far end of the last line kept, and its vertex index (m: none)
+    let (mut last, mut last_k) = ([0.0; 2], m);
+    for _ in 0..m {
         let k1 = if k + 1 == m { 0 } else { k + 1 };
-        let p0 = [pb.x[k], pb.y[k]];
-        let p1 = [pb.x[k1], pb.y[k1]];
-        let (ex, ey) = (p1[0] - p0[0], p1[1] - p0[1]);
-        let centre_side = ey * p0[0] - ex * p0[1];
-        if centre_side > 0.0 && centre_side * centre_side > (ex * ex + ey * ey) * reach2 {
+        let u = normals[k];
+        if lx * u[0] + ly * u[1] < inside {
+            k = k1;
             continue; // the whole disc of A lies inside this clip line: a no-op clip
         }
+        let p0 = if last_k == k { last } else { vertex(k) };
+        let p1 = vertex(k1);
+        (last, last_k) = (p1, k1);
+        k = k1;
         if cur.len > SMALL_ROOM / 2 {
             return None;
         }
