@@ -480,6 +480,61 @@ fn clip_overlap(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// [`polygon_overlap_or_gap`] (without the facing-edge pre-test) as it was before the
+    /// small-polygon path: every pair clipped by [`clip_overlap`] on growable buffers.
+    fn overlap_by_clip_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) -> Result<Overlap, f64> {
+        let (dx, dy) = (b.c[0] - a.c[0], b.c[1] - a.c[1]);
+        let d2 = dx * dx + dy * dy;
+        let rsum = a.r + b.r;
+        if d2 >= rsum * rsum {
+            return Err(d2.sqrt() - rsum);
+        }
+        let d = d2.sqrt();
+        let fa = select_chain(a, [dx, dy], d, b.r);
+        let fb = select_chain(b, [-dx, -dy], d, a.r);
+        let reach = fa.support + fb.support;
+        if reach <= d {
+            return Err(d - reach);
+        }
+        clip_overlap(a, &fa, b, &fb, s)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+
+        /// The small-polygon path ([`small_overlap`]) gives the result of the general clipping
+        /// to the bit (the same operations in the same order; only lines that cannot cut A are
+        /// skipped, by a test with a margin of 1e-6·r_A that rounding cannot cross), here
+        /// asserted exactly: area, centroid, tangent, points and width, or the same gap. Hexagon
+        /// pairs of any size ratio and depth, and any N from 3 to 8 with some many-sided
+        /// partners (which keep the general path).
+        #[test]
+        fn small_path_equals_general_clipping(
+            na in prop_oneof![Just(6u32), 3u32..=8, Just(64u32)],
+            nb in prop_oneof![Just(6u32), 3u32..=8, Just(13u32)],
+            ra in 0.002f64..0.006,
+            rb in 0.002f64..0.006,
+            depth in 0.0f64..1.05,
+            phi in 0.0f64..(2.0 * PI),
+            ta in -10.0f64..10.0,
+            tb in -10.0f64..10.0,
+        ) {
+            let (ua, ub) = (UnitPolygon::new(na), UnitPolygon::new(nb));
+            let d = (ra + rb) * depth;
+            let a = PolygonRef::new(&ua, [0.01, -0.02], ra, ta);
+            let b = PolygonRef::new(&ub, [0.01 + d * phi.cos(), -0.02 + d * phi.sin()], rb, tb);
+            let (mut s1, mut s2) = (Scratch::default(), Scratch::default());
+            let new = polygon_overlap_or_gap(&a, &b, &mut s1, true);
+            let old = overlap_by_clip_overlap(&a, &b, &mut s2);
+            match (new, old) {
+                (Ok(x), Ok(y)) => prop_assert_eq!(x, y),
+                (Err(x), Err(y)) => prop_assert_eq!(x.to_bits(), y.to_bits()),
+                (x, y) => prop_assert!(false, "new {x:?} old {y:?}"),
+            }
+        }
+    }
 
     #[test]
     fn chain_of_touching_64gons_is_short() {
