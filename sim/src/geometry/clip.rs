@@ -202,11 +202,14 @@ impl SmallPoly {
 /// [`SMALL_ROOM`]/2.
 #[inline]
 pub fn clip_small(src: &SmallPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mut SmallPoly) -> bool {
-    let n = src.len;
-    debug_assert!(n <= SMALL_ROOM / 2);
+    debug_assert!(src.len <= SMALL_ROOM / 2);
+    // the bound and the masks change no value (n ≤ 16, w < 2n) but let the compiler drop
+    // the index checks
+    let n = src.len.min(SMALL_ROOM / 2);
+    const MASK: usize = SMALL_ROOM - 1;
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
     let (sx, sy, so) = (&src.x, &src.y, &src.o);
-    let side = |k: usize| ex * (sy[k] - a[1]) - ey * (sx[k] - a[0]);
+    let side = |k: usize| ex * (sy[k & MASK] - a[1]) - ey * (sx[k & MASK] - a[0]);
     let mut sp = side(0);
     let mut any_out = sp < 0.0;
     let mut w = 0;
@@ -214,16 +217,16 @@ pub fn clip_small(src: &SmallPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mu
         let k1 = if k + 1 == n { 0 } else { k + 1 };
         let sq = side(k1);
         any_out |= sq < 0.0;
-        let (px, py, lab) = (sx[k], sy[k], so[k]);
+        let (px, py, lab) = (sx[k & MASK], sy[k & MASK], so[k & MASK]);
         let p_in = sp >= 0.0;
-        dst.x[w] = px;
-        dst.y[w] = py;
-        dst.o[w] = lab;
+        dst.x[w & MASK] = px;
+        dst.y[w & MASK] = py;
+        dst.o[w & MASK] = lab;
         w += p_in as usize;
         let f = sp / (sp - sq);
-        dst.x[w] = px + f * (sx[k1] - px);
-        dst.y[w] = py + f * (sy[k1] - py);
-        dst.o[w] = if p_in { owner } else { lab };
+        dst.x[w & MASK] = px + f * (sx[k1 & MASK] - px);
+        dst.y[w & MASK] = py + f * (sy[k1 & MASK] - py);
+        dst.o[w & MASK] = if p_in { owner } else { lab };
         w += (p_in != (sq >= 0.0)) as usize;
         sp = sq;
     }
