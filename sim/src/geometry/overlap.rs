@@ -24,6 +24,11 @@
 //! one cross product.
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
+//!
+//! Two polygons of at most [`SMALL_POLYGON`] sides (always whole) take the same clipping on
+//! fixed, stack-sized buffers ([`small_overlap`]), where the skip of B's lines is one dot
+//! product with the edge normal and only the vertices of the lines kept are placed; its
+//! result is that of the general path ([`clip_overlap`]) to the bit.
 
 use super::angle::{coarse_atan2, SELECT_MARGIN};
 use super::clip::{
