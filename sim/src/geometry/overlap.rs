@@ -440,6 +440,7 @@ fn small_overlap(
 /// The overlap of A and B, facing each other as `fa`, `fb`, by clipping the fan (or whole
 /// polygon) of A with the lines of the fan (or whole polygon) of B on growable buffers: the
 /// general path, for polygons of any number of sides.
+#[inline]
 fn clip_overlap(
     a: &PolygonRef<'_>,
     fa: &Facing,
