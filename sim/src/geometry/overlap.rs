@@ -24,9 +24,16 @@
 //! one cross product.
 //! For touching 64-gons of equal size the chain holds 2–4 edges instead of 64, so the cost is
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
+//!
+//! Two polygons of at most [`SMALL_POLYGON`] sides (always whole) take the same clipping on
+//! fixed, stack-sized buffers ([`small_overlap`]), where the skip of B's lines is one dot
+//! product with the edge normal and only the vertices of the lines kept are placed; its
+//! result is that of the general path ([`clip_overlap`]) to the bit.
 
 use super::angle::{coarse_atan2, SELECT_MARGIN};
-use super::clip::{clip_by_line, summarize, ClipPoly, Overlap, ARTIFICIAL, OWNER_A, OWNER_B};
+use super::clip::{
+    clip_by_line, clip_small, summarize, ClipPoly, Overlap, SmallPoly, ARTIFICIAL, OWNER_A, OWNER_B, SMALL_ROOM,
+};
 use super::separation::{chains_gap, facing_edges_gap};
 use super::shape::UnitPolygon;
 use std::f64::consts::PI;
@@ -61,6 +68,8 @@ impl<'a> PolygonRef<'a> {
 pub struct Scratch {
     clip: ClipPoly,
     work: [ClipPoly; 2],
+    /// The clipped polygon and the work polygon of [`small_overlap`].
+    small: [SmallPoly; 2],
 }
 
 /// The edges of a polygon that can touch its neighbour: `edges` edges starting at vertex `start`,
@@ -330,6 +339,116 @@ pub fn polygon_overlap_or_gap(
             return Err(gap);
         }
     }
+    if a.unit.dirs.len() <= SMALL_POLYGON && b.unit.dirs.len() <= SMALL_POLYGON {
+        if let Some(r) = small_overlap(a, &fa, b, &fb, &mut s.small) {
+            return r;
+        }
+    }
+    clip_overlap(a, &fa, b, &fb, s)
+}
+
+/// Vertices of the whole polygon `p` relative to `origin`, labelled `owner`, in the order of
+/// [`build_fan`] (from the vertex before `nearest`), into fixed buffers.
+#[inline]
+fn place_small(p: &PolygonRef<'_>, nearest: usize, origin: [f64; 2], owner: u8, out: &mut SmallPoly) {
+    let dirs = &p.unit.dirs[..];
+    let n = dirs.len();
+    let (ox, oy) = (p.c[0] - origin[0], p.c[1] - origin[1]);
+    let (rc, rs) = (p.r * p.cs[0], p.r * p.cs[1]);
+    let mut k = if nearest == 0 { n - 1 } else { nearest - 1 };
+    for e in 0..n.min(SMALL_ROOM) {
+        let u = dirs[k];
+        out.x[e] = ox + rc * u[0] - rs * u[1];
+        out.y[e] = oy + rs * u[0] + rc * u[1];
+        out.o[e] = owner;
+        k += 1;
+        if k == n {
+            k = 0;
+        }
+    }
+    out.len = n;
+}
+
+/// The overlap of two whole polygons of at most [`SMALL_POLYGON`] sides: the clipping of
+/// [`clip_overlap`] (A clipped by the lines of B from the one facing A on, the lines that A's
+/// disc lies inside skipped) on the fixed buffers of [`SmallPoly`] with the one-pass
+/// [`clip_small`], so the same operations in the same order and the same result to the bit,
+/// at less bookkeeping per vertex. The skip is decided before B's vertices are placed: edge k
+/// of B lies on the line (x − c_B)·m_k = r_B·cos(π/N_B) (outward unit normal m_k), so A's disc
+/// lies inside it when (c_A − c_B)·m_k + r_A < r_B·cos(π/N_B), one dot product in B's frame;
+/// only the vertices of the lines kept are placed (for hexagons in contact about half).
+/// `None` (then the caller uses [`clip_overlap`]) if a rounding-degenerate clip ever grew the
+/// polygon past [`SMALL_ROOM`]/2 vertices, which the buffers could not clip (in exact
+/// arithmetic it has at most N_A + N_B ≤ 16).
+#[inline]
+fn small_overlap(
+    a: &PolygonRef<'_>,
+    fa: &Facing,
+    b: &PolygonRef<'_>,
+    fb: &Facing,
+    small: &mut [SmallPoly; 2],
+) -> Option<Result<Overlap, f64>> {
+    let [pa, pw] = small;
+    place_small(a, fa.nearest, a.c, OWNER_A, pa);
+    let (mut cur, mut nxt) = (pa, pw);
+    // c_A − c_B in B's frame, and the largest distance along m_k that keeps A's disc inside
+    let (c, s) = (b.cs[0], b.cs[1]);
+    let (gx, gy) = (a.c[0] - b.c[0], a.c[1] - b.c[1]);
+    let (lx, ly) = (gx * c + gy * s, gy * c - gx * s);
+    let inside = b.r * b.unit.apothem() - a.r * (1.0 + CLIP_SKIP_MARGIN);
+    let (dirs, normals) = (&b.unit.dirs[..], &b.unit.normals[..]);
+    let m = dirs.len();
+    let (ox, oy) = (b.c[0] - a.c[0], b.c[1] - a.c[1]);
+    let (rc, rs) = (b.r * c, b.r * s);
+    let vertex = |k: usize| {
+        let u = dirs[k];
+        [ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1]]
+    };
+    let mut k = if fb.nearest == 0 { m - 1 } else { fb.nearest - 1 };
+    // the far end of the last line kept, and its vertex index (m: none)
+    let (mut last, mut last_k) = ([0.0; 2], m);
+    for _ in 0..m {
+        let k1 = if k + 1 == m { 0 } else { k + 1 };
+        let u = normals[k];
+        if lx * u[0] + ly * u[1] < inside {
+            k = k1;
+            continue; // the whole disc of A lies inside this clip line: a no-op clip
+        }
+        let p0 = if last_k == k { last } else { vertex(k) };
+        let p1 = vertex(k1);
+        (last, last_k) = (p1, k1);
+        k = k1;
+        if cur.len > SMALL_ROOM / 2 {
+            return None;
+        }
+        if clip_small(cur, p0, p1, OWNER_B, nxt) {
+            std::mem::swap(&mut cur, &mut nxt);
+            if cur.len < 3 {
+                return Some(Err(chains_gap(a, fa, b, fb)));
+            }
+        }
+    }
+    Some(match cur.summarize() {
+        Some(mut o) => {
+            o.centroid = [o.centroid[0] + a.c[0], o.centroid[1] + a.c[1]];
+            Ok(o)
+        }
+        None => Err(chains_gap(a, fa, b, fb)),
+    })
+}
+
+/// The overlap of A and B, facing each other as `fa`, `fb`, by clipping the fan (or whole
+/// polygon) of A with the lines of the fan (or whole polygon) of B on growable buffers: the
+/// general path, for polygons of any number of sides.
+#[inline]
+fn clip_overlap(
+    a: &PolygonRef<'_>,
+    fa: &Facing,
+    b: &PolygonRef<'_>,
+    fb: &Facing,
+    s: &mut Scratch,
+) -> Result<Overlap, f64> {
+    let (fa, fb) = (*fa, *fb);
     let [w0, w1] = &mut s.work;
     build_fan(a, &fa, a.c, OWNER_A, w0);
     build_fan(b, &fb, a.c, OWNER_B, &mut s.clip);
@@ -367,6 +486,61 @@ pub fn polygon_overlap_or_gap(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// [`polygon_overlap_or_gap`] (without the facing-edge pre-test) as it was before the
+    /// small-polygon path: every pair clipped by [`clip_overlap`] on growable buffers.
+    fn overlap_by_clip_overlap(a: &PolygonRef<'_>, b: &PolygonRef<'_>, s: &mut Scratch) -> Result<Overlap, f64> {
+        let (dx, dy) = (b.c[0] - a.c[0], b.c[1] - a.c[1]);
+        let d2 = dx * dx + dy * dy;
+        let rsum = a.r + b.r;
+        if d2 >= rsum * rsum {
+            return Err(d2.sqrt() - rsum);
+        }
+        let d = d2.sqrt();
+        let fa = select_chain(a, [dx, dy], d, b.r);
+        let fb = select_chain(b, [-dx, -dy], d, a.r);
+        let reach = fa.support + fb.support;
+        if reach <= d {
+            return Err(d - reach);
+        }
+        clip_overlap(a, &fa, b, &fb, s)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+
+        /// The small-polygon path ([`small_overlap`]) gives the result of the general clipping
+        /// to the bit (the same operations in the same order; only lines that cannot cut A are
+        /// skipped, by a test with a margin of 1e-6·r_A that rounding cannot cross), here
+        /// asserted exactly: area, centroid, tangent, points and width, or the same gap. Hexagon
+        /// pairs of any size ratio and depth, and any N from 3 to 8 with some many-sided
+        /// partners (which keep the general path).
+        #[test]
+        fn small_path_equals_general_clipping(
+            na in prop_oneof![Just(6u32), 3u32..=8, Just(64u32)],
+            nb in prop_oneof![Just(6u32), 3u32..=8, Just(13u32)],
+            ra in 0.002f64..0.006,
+            rb in 0.002f64..0.006,
+            depth in 0.0f64..1.05,
+            phi in 0.0f64..(2.0 * PI),
+            ta in -10.0f64..10.0,
+            tb in -10.0f64..10.0,
+        ) {
+            let (ua, ub) = (UnitPolygon::new(na), UnitPolygon::new(nb));
+            let d = (ra + rb) * depth;
+            let a = PolygonRef::new(&ua, [0.01, -0.02], ra, ta);
+            let b = PolygonRef::new(&ub, [0.01 + d * phi.cos(), -0.02 + d * phi.sin()], rb, tb);
+            let (mut s1, mut s2) = (Scratch::default(), Scratch::default());
+            let new = polygon_overlap_or_gap(&a, &b, &mut s1, true);
+            let old = overlap_by_clip_overlap(&a, &b, &mut s2);
+            match (new, old) {
+                (Ok(x), Ok(y)) => prop_assert_eq!(x, y),
+                (Err(x), Err(y)) => prop_assert_eq!(x.to_bits(), y.to_bits()),
+                (x, y) => prop_assert!(false, "new {x:?} old {y:?}"),
+            }
+        }
+    }
 
     #[test]
     fn chain_of_touching_64gons_is_short() {
