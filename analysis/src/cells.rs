@@ -174,7 +174,7 @@ impl Faces {
             vertices,
             edges: net.half_edges() / 2,
             walks: self.len(),
-            components: net.components(),
+            components: net.components,
             interior: count(FaceKind::Interior),
             wall: count(FaceKind::Wall),
             outer: count(FaceKind::Outer),
@@ -199,8 +199,16 @@ impl Faces {
             }
         }
         let grains = active.iter().filter(|&&a| a).count();
-        // components of the grain–grain graph over the kept grains (edges join kept grains only)
-        let components = net.count_components(|g| g < n && active[g], grain_grain);
+        // components of the grain–grain graph that hold a kept grain (edges join kept grains only)
+        let mut counted = vec![false; n];
+        let mut components = 0usize;
+        for g in 0..n {
+            let r = net.grain_root[g] as usize;
+            if active[g] && !counted[r] {
+                counted[r] = true;
+                components += 1;
+            }
+        }
         let (mut cells, mut sum_k) = (0usize, 0usize);
         for w in 0..self.len() {
             if self.kind[w] == FaceKind::Interior {

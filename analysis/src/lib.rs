@@ -27,6 +27,7 @@ pub mod error;
 pub mod cpu_clock;
 pub mod load;
 pub mod rattlers;
+pub mod union_find;
 pub mod network;
 pub mod cells;
 pub mod quadrons;

@@ -20,6 +20,7 @@
 use quadron::model::Wall;
 
 use crate::load::{FrameView, WALLS};
+use crate::union_find::UnionFind;
 
 /// Marker in [`Network::contact`] for a corner edge.
 pub const CORNER: u32 = u32::MAX;
@@ -41,6 +42,12 @@ pub struct Network {
     /// The edge's point [m]: the contact point, or the box corner for corner edges.
     pub px: Vec<f64>,
     pub py: Vec<f64>,
+    /// Number of connected components of the vertices that have at least one edge (the wall
+    /// ring is always one of them).
+    pub components: usize,
+    /// Per grain, a representative of its component in the grain–grain graph (the network
+    /// without wall and corner edges); equal for two grains exactly when they are connected.
+    pub grain_root: Vec<u32>,
 }
 
 /// A monotonic stand-in for `atan2(dy, dx)` in (−π, π] (range (−2, 2]), cheaper than atan2.
@@ -165,7 +172,8 @@ impl Network {
             }
         }
         let twin: Vec<u32> = slots.iter().map(|&(_, raw)| pos[(raw ^ 1) as usize]).collect();
-        Network { n, off, from, to, contact, twin, px, py }
+        let (components, grain_root) = components(v, active, &deg);
+        Network { n, off, from, to, contact, twin, px, py, components, grain_root }
     }
 
     /// Number of vertices (grains + 4 walls).
@@ -200,41 +208,32 @@ impl Network {
             t - 1
         }
     }
+}
 
-    /// Number of connected components of the vertices that have at least one edge (the wall
-    /// ring is always one vertex set), by depth-first search over the CSR lists.
-    pub fn components(&self) -> usize {
-        self.count_components(|u| !self.out(u).is_empty(), |_| true)
-    }
-
-    /// Number of components of the subgraph of the vertices `start(u)` and the half-edges
-    /// `follow(e)` (a symmetric choice: `follow(e) == follow(twin[e])`), each vertex with
-    /// `start` counted once (an isolated one is a component of its own); vertices reached
-    /// only through `follow` are not required to pass `start`.
-    pub fn count_components(&self, start: impl Fn(usize) -> bool, follow: impl Fn(usize) -> bool) -> usize {
-        let nv = self.vertices();
-        let mut seen = vec![false; nv];
-        let mut stack: Vec<u32> = Vec::new();
-        let mut count = 0;
-        for u in 0..nv {
-            if seen[u] || !start(u) {
-                continue;
-            }
-            count += 1;
-            seen[u] = true;
-            stack.push(u as u32);
-            while let Some(a) = stack.pop() {
-                for e in self.out(a as usize) {
-                    let b = self.to[e] as usize;
-                    if !seen[b] && follow(e) {
-                        seen[b] = true;
-                        stack.push(b as u32);
-                    }
-                }
-            }
+/// Components by union–find over the kept contacts: first the grain–grain contacts (their
+/// partition gives [`Network::grain_root`]), then the wall contacts and the wall ring. Every
+/// successful union merges two components, so the network has (vertices with an edge) − (unions)
+/// of them.
+fn components(v: &FrameView, active: &[bool], deg: &[u32]) -> (usize, Vec<u32>) {
+    let n = v.n;
+    let mut uf = UnionFind::new(n + WALLS);
+    let mut unions = 0usize;
+    for k in 0..v.m() {
+        if active[k] && (v.cj[k] as usize) < n {
+            unions += uf.union(v.ci[k], v.cj[k]) as usize;
         }
-        count
     }
+    let grain_root: Vec<u32> = (0..n as u32).map(|g| uf.find(g)).collect();
+    for k in 0..v.m() {
+        if active[k] && (v.cj[k] as usize) >= n {
+            unions += uf.union(v.ci[k], v.cj[k]) as usize;
+        }
+    }
+    for w in 0..WALLS - 1 {
+        unions += uf.union((n + w) as u32, (n + w + 1) as u32) as usize;
+    }
+    let with_edge = deg.iter().filter(|&&d| d > 0).count();
+    (with_edge - unions, grain_root)
 }
 
 fn insertion_sort(s: &mut [(f64, u32)]) {
@@ -296,6 +295,6 @@ mod tests {
         // Grain 0: contacts at angles 0 (to 1), ~60° (to 2), −90° (floor) → floor, 1, 2.
         let order: Vec<u32> = net.out(0).map(|e| net.to[e]).collect();
         assert_eq!(order, vec![3, 1, 2]);
-        assert_eq!(net.components(), 1);
+        assert_eq!(net.components, 1);
     }
 }
