@@ -103,6 +103,7 @@ impl Faces {
         let mut order = Vec::with_capacity(h / 3 + 8);
         let mut signed_area = Vec::with_capacity(h / 3 + 8);
         let mut flags = Vec::with_capacity(h / 3 + 8);
+        let mut simple = SimplicityScratch::new(net.vertices());
         off.push(0u32);
         for start in 0..h {
             if face_of[start] != u32::MAX {
@@ -140,7 +141,7 @@ impl Faces {
             };
             let mut fl = 0u16;
             if k == FaceKind::Interior {
-                fl = simplicity_flags(net, &he[first..]);
+                fl = simple.flags(net, &he[first..], w);
             }
             kind.push(k);
             order.push(grains);
@@ -259,34 +260,50 @@ impl KRelation {
     }
 }
 
-fn simplicity_flags(net: &Network, walk: &[u32]) -> u16 {
-    let k = walk.len();
-    let mut fl = 0;
-    for a in 0..k {
-        for b in a + 1..k {
-            if net.from[walk[a] as usize] == net.from[walk[b] as usize] {
-                fl |= REPEATED_GRAIN | NON_SIMPLE;
+/// Scratch of the simplicity test, reused over the walks of one network (no allocation per
+/// cell): a per-vertex stamp for the repeated-grain test, O(k) instead of comparing all pairs,
+/// and the walk's points, gathered once instead of looked up for every segment pair.
+struct SimplicityScratch {
+    /// `stamp[v] == walk + 1` when grain v was already seen on the walk being tested.
+    stamp: Vec<u32>,
+    /// Points of the walk, the first repeated at the end.
+    pts: Vec<[f64; 2]>,
+}
+
+impl SimplicityScratch {
+    fn new(vertices: usize) -> SimplicityScratch {
+        SimplicityScratch { stamp: vec![0; vertices], pts: Vec::with_capacity(32) }
+    }
+
+    /// [`NON_SIMPLE`] and [`REPEATED_GRAIN`] flags of walk number `id`.
+    fn flags(&mut self, net: &Network, walk: &[u32], id: u32) -> u16 {
+        let k = walk.len();
+        let mark = id + 1;
+        for &e in walk {
+            let g = net.from[e as usize] as usize;
+            if self.stamp[g] == mark {
+                return REPEATED_GRAIN | NON_SIMPLE;
+            }
+            self.stamp[g] = mark;
+        }
+        if k < 4 {
+            return 0;
+        }
+        self.pts.clear();
+        self.pts.extend(walk.iter().map(|&e| [net.px[e as usize], net.py[e as usize]]));
+        self.pts.push(self.pts[0]);
+        let p = &self.pts;
+        for a in 0..k {
+            // the segment before a (k − 1 → 0 for a = 0) is adjacent, so b stops short of it
+            let end = if a == 0 { k - 1 } else { k };
+            for b in a + 2..end {
+                if segments_cross(p[a], p[a + 1], p[b], p[b + 1]) {
+                    return NON_SIMPLE;
+                }
             }
         }
+        0
     }
-    if k >= 4 && fl == 0 {
-        let p = |i: usize| {
-            let e = walk[i % k] as usize;
-            [net.px[e], net.py[e]]
-        };
-        'outer: for a in 0..k {
-            for b in a + 2..k {
-                if a == 0 && b == k - 1 {
-                    continue;
-                }
-                if segments_cross(p(a), p(a + 1), p(b), p(b + 1)) {
-                    fl |= NON_SIMPLE;
-                    break 'outer;
-                }
-            }
-        }
-    }
-    fl
 }
 
 /// True if segments ab and cd intersect (touching counts).
@@ -311,5 +328,33 @@ mod tests {
         assert!(segments_cross([0.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]));
         assert!(!segments_cross([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]));
         assert!(segments_cross([0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]));
+    }
+
+    /// A walk over grains 0..k whose half-edge i leaves grain `from[i]` at point `pts[i]`.
+    fn walk_net(from: &[u32], pts: &[[f64; 2]]) -> Network {
+        Network {
+            n: 8,
+            off: vec![0; 13],
+            from: from.to_vec(),
+            px: pts.iter().map(|p| p[0]).collect(),
+            py: pts.iter().map(|p| p[1]).collect(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn simplicity_flags_of_square_bowtie_and_repeat() {
+        let mut s = SimplicityScratch::new(12);
+        let square = walk_net(&[0, 1, 2, 3], &[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert_eq!(s.flags(&square, &[0, 1, 2, 3], 0), 0);
+        let bowtie = walk_net(&[0, 1, 2, 3], &[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert_eq!(s.flags(&bowtie, &[0, 1, 2, 3], 1), NON_SIMPLE);
+        // touching: the fifth point lies on the first segment
+        let touch = walk_net(&[0, 1, 2, 3, 4], &[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 0.0]]);
+        assert_eq!(s.flags(&touch, &[0, 1, 2, 3, 4], 2), NON_SIMPLE);
+        let repeat = walk_net(&[0, 1, 0, 2], &[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert_eq!(s.flags(&repeat, &[0, 1, 2, 3], 3), REPEATED_GRAIN | NON_SIMPLE);
+        // the stamps of earlier walks do not leak into later ones
+        assert_eq!(s.flags(&square, &[0, 1, 2, 3], 4), 0);
     }
 }
