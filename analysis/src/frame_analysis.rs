@@ -55,9 +55,10 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     let mut cells = CellColumns::with_capacity(faces.len());
     let mut k_counts = [0u32; K_BINS];
     let mut non_simple = 0u32;
-    let mut vx: Vec<f64> = Vec::with_capacity(16);
-    let mut vy: Vec<f64> = Vec::with_capacity(16);
-    let mut stress_rows: Vec<(usize, [f64; 3])> = Vec::with_capacity(faces.len());
+    // the cells' vertices in f64 for the ellipse fits, gathered here with the f32 table copies
+    // (aligned with `cells.voff`) so the ellipse loop does not walk the faces again
+    let mut vx: Vec<f64> = Vec::with_capacity(faces.he.len());
+    let mut vy: Vec<f64> = Vec::with_capacity(faces.he.len());
     cells.voff.push(0);
     for w in 0..faces.len() {
         if faces.kind[w] != FaceKind::Interior {
@@ -98,31 +99,28 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
         cells.cy.push(q.cy[w]);
         cells.flags.push(flags);
         for &e in walk {
-            cells.vx.push(net.px[e as usize] as f32);
-            cells.vy.push(net.py[e as usize] as f32);
+            let (x, y) = (net.px[e as usize], net.py[e as usize]);
+            vx.push(x);
+            vy.push(y);
+            cells.vx.push(x as f32);
+            cells.vy.push(y as f32);
         }
         cells.voff.push(cells.vx.len() as u32);
-        stress_rows.push((w, s));
+        cells.sxx.push(s[0]);
+        cells.sxy.push(s[1]);
+        cells.syy.push(s[2]);
     }
     times.stress += t.lap();
-    for (c, &(w, s)) in stress_rows.iter().enumerate() {
-        let pr = principal(s);
-        vx.clear();
-        vy.clear();
-        for &e in faces.walk(w) {
-            vx.push(net.px[e as usize]);
-            vy.push(net.py[e as usize]);
-        }
-        let el = ellipse::fit(&vx, &vy, q.cx[w], q.cy[w]);
+    for c in 0..cells.len() {
+        let pr = principal([cells.sxx[c], cells.sxy[c], cells.syy[c]]);
+        let r = cells.voff[c] as usize..cells.voff[c + 1] as usize;
+        let el = ellipse::fit(&vx[r.clone()], &vy[r], cells.cx[c], cells.cy[c]);
         let o = orientation(el.theta_deg, &pr);
         let mut flags = cells.flags[c] | el.flags;
         if !(pr.s2 > 0.0) {
             flags |= TENSILE;
         }
         cells.flags[c] = flags;
-        cells.sxx.push(s[0]);
-        cells.sxy.push(s[1]);
-        cells.syy.push(s[2]);
         cells.s1.push(pr.s1);
         cells.s2.push(pr.s2);
         cells.p.push(pr.p);
