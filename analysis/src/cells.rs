@@ -69,6 +69,9 @@ pub struct Faces {
     pub signed_area: Vec<f64>,
     /// Flags ([`NON_SIMPLE`], [`REPEATED_GRAIN`]).
     pub flags: Vec<u16>,
+    /// Mean of the walk's points [m] (summed in walk order while tracing, so that
+    /// [`crate::quadrons`] does not walk every cell again for its vertex-mean centroid).
+    pub mean: Vec<[f64; 2]>,
     /// Walk of each half-edge.
     pub face_of: Vec<u32>,
 }
@@ -103,6 +106,7 @@ impl Faces {
         let mut order = Vec::with_capacity(h / 3 + 8);
         let mut signed_area = Vec::with_capacity(h / 3 + 8);
         let mut flags = Vec::with_capacity(h / 3 + 8);
+        let mut mean = Vec::with_capacity(h / 3 + 8);
         let mut simple = SimplicityScratch::new(net.vertices());
         off.push(0u32);
         for start in 0..h {
@@ -115,6 +119,7 @@ impl Faces {
             let mut walls = 0usize;
             let mut grains = 0u32;
             let mut a2 = 0.0;
+            let (mut sx, mut sy) = (0.0, 0.0);
             let (x0, y0) = (net.px[start], net.py[start]);
             loop {
                 face_of[e] = w;
@@ -125,6 +130,8 @@ impl Faces {
                     grains += 1;
                 }
                 let nx = net.next_in_face(e);
+                sx += net.px[e];
+                sy += net.py[e];
                 // shoelace relative to the first point (better conditioning)
                 a2 += (net.px[e] - x0) * (net.py[nx] - y0) - (net.px[nx] - x0) * (net.py[e] - y0);
                 e = nx;
@@ -147,9 +154,11 @@ impl Faces {
             order.push(grains);
             signed_area.push(0.5 * a2);
             flags.push(fl);
+            let len = (he.len() - first) as f64;
+            mean.push([sx / len, sy / len]);
             off.push(he.len() as u32);
         }
-        Faces { off, he, kind, order, signed_area, flags, face_of }
+        Faces { off, he, kind, order, signed_area, flags, mean, face_of }
     }
 
     /// Number of walks.
@@ -328,6 +337,42 @@ mod tests {
         assert!(segments_cross([0.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]));
         assert!(!segments_cross([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]));
         assert!(segments_cross([0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]));
+    }
+
+    #[test]
+    fn walk_means_are_the_means_of_the_walk_points() {
+        use crate::load::FrameView;
+        use quadron::model::{Frame, WALL_BOTTOM};
+        // three grains in a triangle, one on the floor (as in the network tests)
+        let mut f = Frame::default();
+        f.particles.id = vec![0, 1, 2];
+        f.particles.x = vec![0.0, 2.0, 1.0];
+        f.particles.y = vec![1.0, 1.0, 2.7];
+        f.particles.radius = vec![1.0; 3];
+        (f.walls.left, f.walls.right, f.walls.bottom, f.walls.top) = (-2.0, 4.0, 0.0, 5.0);
+        let c = &mut f.contacts;
+        c.i = vec![0, 0, 0, 1];
+        c.j = vec![1, 2, WALL_BOTTOM, 2];
+        c.x = vec![1.0, 0.5, 0.0, 1.5];
+        c.y = vec![1.0, 1.85, 0.0, 1.85];
+        c.nx = vec![1.0, 0.5, 0.0, -0.5];
+        c.ny = vec![0.0, 0.85, -1.0, 0.85];
+        c.normal_force = vec![1.0; 4];
+        c.tangential_force = vec![0.0; 4];
+        let v = FrameView::new(&f).unwrap();
+        let net = Network::build(&v, &[true; 4]);
+        let faces = Faces::trace(&net);
+        assert!(faces.kind.contains(&FaceKind::Interior));
+        for w in 0..faces.len() {
+            let walk = faces.walk(w);
+            let (mut sx, mut sy) = (0.0, 0.0);
+            for &e in walk {
+                sx += net.px[e as usize];
+                sy += net.py[e as usize];
+            }
+            let k = walk.len() as f64;
+            assert_eq!(faces.mean[w], [sx / k, sy / k]);
+        }
     }
 
     /// A walk over grains 0..k whose half-edge i leaves grain `from[i]` at point `pts[i]`.

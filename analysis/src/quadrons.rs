@@ -119,36 +119,32 @@ pub fn quadrons(
             }
             continue;
         }
-        let (x, y) = centroid_of(net, walk, centroid, faces.signed_area[w]);
+        let (x, y) = centroid_of(net, walk, centroid, faces.signed_area[w], faces.mean[w]);
         cx[w] = x;
         cy[w] = y;
         let base = faces.off[w] as usize;
         let k = walk.len();
+        let mut ep = walk[k - 1] as usize;
         for i in 0..k {
             let e = walk[i] as usize;
             let g = net.from[e] as usize;
-            let ep = walk[(i + k - 1) % k] as usize;
             let (dx, dy) = (net.px[e] - net.px[ep], net.py[e] - net.py[ep]);
             if g >= n {
                 wall_area += 0.5 * (dx * (y - net.py[ep]) - dy * (x - net.px[ep]));
-                continue;
+            } else {
+                let a = 0.5 * (dx * (y - gy[g]) - dy * (x - gx[g]));
+                a_pc[base + i] = a;
+                a_p[g] += a;
             }
-            let a = 0.5 * (dx * (y - gy[g]) - dy * (x - gx[g]));
-            a_pc[base + i] = a;
-            a_p[g] += a;
+            ep = e;
         }
     }
     Quadrons { cx, cy, a_pc, a_p, touches_outer, wall_area, gx, gy }
 }
 
-fn centroid_of(net: &Network, walk: &[u32], how: CellCentroid, signed_area: f64) -> (f64, f64) {
-    let k = walk.len() as f64;
-    let (mut sx, mut sy) = (0.0, 0.0);
-    for &e in walk {
-        sx += net.px[e as usize];
-        sy += net.py[e as usize];
-    }
-    let mean = (sx / k, sy / k);
+/// The cell centroid; `mean` is the walk's vertex mean from [`Faces::mean`].
+fn centroid_of(net: &Network, walk: &[u32], how: CellCentroid, signed_area: f64, mean: [f64; 2]) -> (f64, f64) {
+    let mean = (mean[0], mean[1]);
     if how == CellCentroid::VertexMean || signed_area.abs() < 1e-300 {
         return mean;
     }
