@@ -69,6 +69,9 @@ pub struct Faces {
     pub signed_area: Vec<f64>,
     /// Flags ([`NON_SIMPLE`], [`REPEATED_GRAIN`]).
     pub flags: Vec<u16>,
+    /// Mean of the walk's points [m] (summed in walk order while tracing, so that
+    /// [`crate::quadrons`] does not walk every cell again for its vertex-mean centroid).
+    pub mean: Vec<[f64; 2]>,
     /// Walk of each half-edge.
     pub face_of: Vec<u32>,
 }
@@ -103,6 +106,8 @@ impl Faces {
         let mut order = Vec::with_capacity(h / 3 + 8);
         let mut signed_area = Vec::with_capacity(h / 3 + 8);
         let mut flags = Vec::with_capacity(h / 3 + 8);
+        let mut mean = Vec::with_capacity(h / 3 + 8);
+        let mut simple = SimplicityScratch::new(net.vertices());
         off.push(0u32);
         for start in 0..h {
             if face_of[start] != u32::MAX {
@@ -114,6 +119,7 @@ impl Faces {
             let mut walls = 0usize;
             let mut grains = 0u32;
             let mut a2 = 0.0;
+            let (mut sx, mut sy) = (0.0, 0.0);
             let (x0, y0) = (net.px[start], net.py[start]);
             loop {
                 face_of[e] = w;
@@ -124,6 +130,8 @@ impl Faces {
                     grains += 1;
                 }
                 let nx = net.next_in_face(e);
+                sx += net.px[e];
+                sy += net.py[e];
                 // shoelace relative to the first point (better conditioning)
                 a2 += (net.px[e] - x0) * (net.py[nx] - y0) - (net.px[nx] - x0) * (net.py[e] - y0);
                 e = nx;
@@ -140,15 +148,17 @@ impl Faces {
             };
             let mut fl = 0u16;
             if k == FaceKind::Interior {
-                fl = simplicity_flags(net, &he[first..]);
+                fl = simple.flags(net, &he[first..], w);
             }
             kind.push(k);
             order.push(grains);
             signed_area.push(0.5 * a2);
             flags.push(fl);
+            let len = (he.len() - first) as f64;
+            mean.push([sx / len, sy / len]);
             off.push(he.len() as u32);
         }
-        Faces { off, he, kind, order, signed_area, flags, face_of }
+        Faces { off, he, kind, order, signed_area, flags, mean, face_of }
     }
 
     /// Number of walks.
@@ -174,7 +184,7 @@ impl Faces {
             vertices,
             edges: net.half_edges() / 2,
             walks: self.len(),
-            components: net.components(),
+            components: net.components,
             interior: count(FaceKind::Interior),
             wall: count(FaceKind::Wall),
             outer: count(FaceKind::Outer),
@@ -199,8 +209,16 @@ impl Faces {
             }
         }
         let grains = active.iter().filter(|&&a| a).count();
-        // components of the grain–grain graph over the kept grains (edges join kept grains only)
-        let components = net.count_components(|g| g < n && active[g], grain_grain);
+        // components of the grain–grain graph that hold a kept grain (edges join kept grains only)
+        let mut counted = vec![false; n];
+        let mut components = 0usize;
+        for g in 0..n {
+            let r = net.grain_root[g] as usize;
+            if active[g] && !counted[r] {
+                counted[r] = true;
+                components += 1;
+            }
+        }
         let (mut cells, mut sum_k) = (0usize, 0usize);
         for w in 0..self.len() {
             if self.kind[w] == FaceKind::Interior {
@@ -251,34 +269,50 @@ impl KRelation {
     }
 }
 
-fn simplicity_flags(net: &Network, walk: &[u32]) -> u16 {
-    let k = walk.len();
-    let mut fl = 0;
-    for a in 0..k {
-        for b in a + 1..k {
-            if net.from[walk[a] as usize] == net.from[walk[b] as usize] {
-                fl |= REPEATED_GRAIN | NON_SIMPLE;
+/// Scratch of the simplicity test, reused over the walks of one network (no allocation per
+/// cell): a per-vertex stamp for the repeated-grain test, O(k) instead of comparing all pairs,
+/// and the walk's points, gathered once instead of looked up for every segment pair.
+struct SimplicityScratch {
+    /// `stamp[v] == walk + 1` when grain v was already seen on the walk being tested.
+    stamp: Vec<u32>,
+    /// Points of the walk, the first repeated at the end.
+    pts: Vec<[f64; 2]>,
+}
+
+impl SimplicityScratch {
+    fn new(vertices: usize) -> SimplicityScratch {
+        SimplicityScratch { stamp: vec![0; vertices], pts: Vec::with_capacity(32) }
+    }
+
+    /// [`NON_SIMPLE`] and [`REPEATED_GRAIN`] flags of walk number `id`.
+    fn flags(&mut self, net: &Network, walk: &[u32], id: u32) -> u16 {
+        let k = walk.len();
+        let mark = id + 1;
+        for &e in walk {
+            let g = net.from[e as usize] as usize;
+            if self.stamp[g] == mark {
+                return REPEATED_GRAIN | NON_SIMPLE;
+            }
+            self.stamp[g] = mark;
+        }
+        if k < 4 {
+            return 0;
+        }
+        self.pts.clear();
+        self.pts.extend(walk.iter().map(|&e| [net.px[e as usize], net.py[e as usize]]));
+        self.pts.push(self.pts[0]);
+        let p = &self.pts;
+        for a in 0..k {
+            // the segment before a (k − 1 → 0 for a = 0) is adjacent, so b stops short of it
+            let end = if a == 0 { k - 1 } else { k };
+            for b in a + 2..end {
+                if segments_cross(p[a], p[a + 1], p[b], p[b + 1]) {
+                    return NON_SIMPLE;
+                }
             }
         }
+        0
     }
-    if k >= 4 && fl == 0 {
-        let p = |i: usize| {
-            let e = walk[i % k] as usize;
-            [net.px[e], net.py[e]]
-        };
-        'outer: for a in 0..k {
-            for b in a + 2..k {
-                if a == 0 && b == k - 1 {
-                    continue;
-                }
-                if segments_cross(p(a), p(a + 1), p(b), p(b + 1)) {
-                    fl |= NON_SIMPLE;
-                    break 'outer;
-                }
-            }
-        }
-    }
-    fl
 }
 
 /// True if segments ab and cd intersect (touching counts).
@@ -303,5 +337,69 @@ mod tests {
         assert!(segments_cross([0.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 0.0]));
         assert!(!segments_cross([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]));
         assert!(segments_cross([0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]));
+    }
+
+    #[test]
+    fn walk_means_are_the_means_of_the_walk_points() {
+        use crate::load::FrameView;
+        use quadron::model::{Frame, WALL_BOTTOM};
+        // three grains in a triangle, one on the floor (as in the network tests)
+        let mut f = Frame::default();
+        f.particles.id = vec![0, 1, 2];
+        f.particles.x = vec![0.0, 2.0, 1.0];
+        f.particles.y = vec![1.0, 1.0, 2.7];
+        f.particles.radius = vec![1.0; 3];
+        (f.walls.left, f.walls.right, f.walls.bottom, f.walls.top) = (-2.0, 4.0, 0.0, 5.0);
+        let c = &mut f.contacts;
+        c.i = vec![0, 0, 0, 1];
+        c.j = vec![1, 2, WALL_BOTTOM, 2];
+        c.x = vec![1.0, 0.5, 0.0, 1.5];
+        c.y = vec![1.0, 1.85, 0.0, 1.85];
+        c.nx = vec![1.0, 0.5, 0.0, -0.5];
+        c.ny = vec![0.0, 0.85, -1.0, 0.85];
+        c.normal_force = vec![1.0; 4];
+        c.tangential_force = vec![0.0; 4];
+        let v = FrameView::new(&f).unwrap();
+        let net = Network::build(&v, &[true; 4]);
+        let faces = Faces::trace(&net);
+        assert!(faces.kind.contains(&FaceKind::Interior));
+        for w in 0..faces.len() {
+            let walk = faces.walk(w);
+            let (mut sx, mut sy) = (0.0, 0.0);
+            for &e in walk {
+                sx += net.px[e as usize];
+                sy += net.py[e as usize];
+            }
+            let k = walk.len() as f64;
+            assert_eq!(faces.mean[w], [sx / k, sy / k]);
+        }
+    }
+
+    /// A walk over grains 0..k whose half-edge i leaves grain `from[i]` at point `pts[i]`.
+    fn walk_net(from: &[u32], pts: &[[f64; 2]]) -> Network {
+        Network {
+            n: 8,
+            off: vec![0; 13],
+            from: from.to_vec(),
+            px: pts.iter().map(|p| p[0]).collect(),
+            py: pts.iter().map(|p| p[1]).collect(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn simplicity_flags_of_square_bowtie_and_repeat() {
+        let mut s = SimplicityScratch::new(12);
+        let square = walk_net(&[0, 1, 2, 3], &[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert_eq!(s.flags(&square, &[0, 1, 2, 3], 0), 0);
+        let bowtie = walk_net(&[0, 1, 2, 3], &[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert_eq!(s.flags(&bowtie, &[0, 1, 2, 3], 1), NON_SIMPLE);
+        // touching: the fifth point lies on the first segment
+        let touch = walk_net(&[0, 1, 2, 3, 4], &[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 0.0]]);
+        assert_eq!(s.flags(&touch, &[0, 1, 2, 3, 4], 2), NON_SIMPLE);
+        let repeat = walk_net(&[0, 1, 0, 2], &[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert_eq!(s.flags(&repeat, &[0, 1, 2, 3], 3), REPEATED_GRAIN | NON_SIMPLE);
+        // the stamps of earlier walks do not leak into later ones
+        assert_eq!(s.flags(&square, &[0, 1, 2, 3], 4), 0);
     }
 }
