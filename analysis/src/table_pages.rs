@@ -168,14 +168,19 @@ fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
             }
         }
     }
-    let header = DataPageHeader::V1(DataPageHeaderV1 {
+    let header = plain_header(rows);
+    Ok(Page::Data(DataPage::new(header, CowBuffer::Owned(buf), Descriptor { primitive_type: t.clone(), max_def_level: 0, max_rep_level: 0 }, rows)))
+}
+
+/// The header of a PLAIN-encoded V1 data page of `rows` required values, without statistics.
+fn plain_header(rows: usize) -> DataPageHeader {
+    DataPageHeader::V1(DataPageHeaderV1 {
         num_values: rows as i32,
         encoding: Encoding::Plain.into(),
         definition_level_encoding: Encoding::Rle.into(),
         repetition_level_encoding: Encoding::Rle.into(),
         statistics: None,
-    });
-    Ok(Page::Data(DataPage::new(header, CowBuffer::Owned(buf), Descriptor { primitive_type: t.clone(), max_def_level: 0, max_rep_level: 0 }, rows)))
+    })
 }
 
 /// The PLAIN bytes of the value of a constant column.
@@ -231,13 +236,7 @@ fn constant_page(rows: usize, one: &[u8], t: &PrimitiveType) -> PolarsResult<Com
     }
     block.push((TAIL as u8) << 4);
     block.extend((total - TAIL..total).map(|i| one[(i - levels) % period]));
-    let header = DataPageHeader::V1(DataPageHeaderV1 {
-        num_values: rows as i32,
-        encoding: Encoding::Plain.into(),
-        definition_level_encoding: Encoding::Rle.into(),
-        repetition_level_encoding: Encoding::Rle.into(),
-        statistics: None,
-    });
+    let header = plain_header(rows);
     let descriptor = Descriptor { primitive_type: t.clone(), max_def_level: 0, max_rep_level: 0 };
     Ok(CompressedPage::Data(CompressedDataPage::new(header, CowBuffer::Owned(block), Compression::Lz4Raw, total, descriptor, rows)))
 }
