@@ -342,23 +342,7 @@ mod tests {
     #[test]
     fn walk_means_are_the_means_of_the_walk_points() {
         use crate::load::FrameView;
-        use quadron::model::{Frame, WALL_BOTTOM};
-        // three grains in a triangle, one on the floor (as in the network tests)
-        let mut f = Frame::default();
-        f.particles.id = vec![0, 1, 2];
-        f.particles.x = vec![0.0, 2.0, 1.0];
-        f.particles.y = vec![1.0, 1.0, 2.7];
-        f.particles.radius = vec![1.0; 3];
-        (f.walls.left, f.walls.right, f.walls.bottom, f.walls.top) = (-2.0, 4.0, 0.0, 5.0);
-        let c = &mut f.contacts;
-        c.i = vec![0, 0, 0, 1];
-        c.j = vec![1, 2, WALL_BOTTOM, 2];
-        c.x = vec![1.0, 0.5, 0.0, 1.5];
-        c.y = vec![1.0, 1.85, 0.0, 1.85];
-        c.nx = vec![1.0, 0.5, 0.0, -0.5];
-        c.ny = vec![0.0, 0.85, -1.0, 0.85];
-        c.normal_force = vec![1.0; 4];
-        c.tangential_force = vec![0.0; 4];
+        let f = crate::network::tests::triangle_on_floor();
         let v = FrameView::new(&f).unwrap();
         let net = Network::build(&v, &[true; 4]);
         let faces = Faces::trace(&net);

@@ -249,7 +249,7 @@ fn insertion_sort(s: &mut [(f64, u32)]) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use proptest::prelude::*;
 
@@ -262,10 +262,10 @@ mod tests {
         }
     }
 
-    #[test]
-    fn twins_and_rotation() {
+    /// Three grains in a triangle, grain 0 also on the floor: four contacts, one of them
+    /// with the bottom wall (shared with the face tests in `cells`).
+    pub(crate) fn triangle_on_floor() -> quadron::model::Frame {
         use quadron::model::{Frame, WALL_BOTTOM};
-        // Triangle of grains, grain 0 touches the floor.
         let mut f = Frame::default();
         f.particles.id = vec![0, 1, 2];
         f.particles.x = vec![0.0, 2.0, 1.0];
@@ -284,6 +284,12 @@ mod tests {
         c.ny = vec![0.0, 0.85, -1.0, 0.85];
         c.normal_force = vec![1.0; 4];
         c.tangential_force = vec![0.0; 4];
+        f
+    }
+
+    #[test]
+    fn twins_and_rotation() {
+        let f = triangle_on_floor();
         let v = FrameView::new(&f).unwrap();
         let net = Network::build(&v, &[true; 4]);
         assert_eq!(net.half_edges(), 2 * 4 + 8);
