@@ -165,11 +165,12 @@ pub const SMALL_ROOM: usize = 32;
 
 /// A labelled convex polygon of at most [`SMALL_ROOM`]/2 vertices in fixed, stack-held
 /// buffers: the whole-polygon clipping of small polygons ([`clip_small`]) without the bounds
-/// bookkeeping of the growable [`ClipPoly`].
+/// bookkeeping of the growable [`ClipPoly`]. A vertex is stored as one (x, y) pair, so that it
+/// is read and written in one access and its two coordinates are computed side by side (the
+/// same operations per coordinate as on separate x and y arrays, so the same bits).
 #[derive(Clone, Copy, Debug)]
 pub struct SmallPoly {
-    pub x: [f64; SMALL_ROOM],
-    pub y: [f64; SMALL_ROOM],
+    pub v: [[f64; 2]; SMALL_ROOM],
     pub o: [u8; SMALL_ROOM],
     pub len: usize,
 }
@@ -177,8 +178,7 @@ pub struct SmallPoly {
 impl Default for SmallPoly {
     fn default() -> SmallPoly {
         SmallPoly {
-            x: [0.0; SMALL_ROOM],
-            y: [0.0; SMALL_ROOM],
+            v: [[0.0; 2]; SMALL_ROOM],
             o: [0; SMALL_ROOM],
             len: 0,
         }
@@ -189,8 +189,9 @@ impl SmallPoly {
     /// Summary of this polygon ([`summarize`]).
     #[inline]
     pub fn summarize(&self) -> Option<Overlap> {
-        let n = self.len;
-        summarize_vertices(&self.x[..n], &self.y[..n], &self.o[..n])
+        const MASK: usize = SMALL_ROOM - 1;
+        let n = self.len.min(SMALL_ROOM);
+        summarize_with(n, |k| self.v[k & MASK], |k| self.o[k & MASK])
     }
 }
 
@@ -208,27 +209,27 @@ pub fn clip_small(src: &SmallPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mu
     let n = src.len.min(SMALL_ROOM / 2);
     const MASK: usize = SMALL_ROOM - 1;
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-    let (sx, sy, so) = (&src.x, &src.y, &src.o);
-    let side = |k: usize| ex * (sy[k & MASK] - a[1]) - ey * (sx[k & MASK] - a[0]);
-    let mut sp = side(0);
+    let (sv, so) = (&src.v, &src.o);
+    let side = |p: [f64; 2]| ex * (p[1] - a[1]) - ey * (p[0] - a[0]);
+    let mut p = sv[0];
+    let mut sp = side(p);
     let mut any_out = sp < 0.0;
     let mut w = 0;
     for k in 0..n {
         let k1 = if k + 1 == n { 0 } else { k + 1 };
-        let sq = side(k1);
+        let q = sv[k1 & MASK];
+        let sq = side(q);
         any_out |= sq < 0.0;
-        let (px, py, lab) = (sx[k & MASK], sy[k & MASK], so[k & MASK]);
+        let lab = so[k & MASK];
         let p_in = sp >= 0.0;
-        dst.x[w & MASK] = px;
-        dst.y[w & MASK] = py;
+        dst.v[w & MASK] = p;
         dst.o[w & MASK] = lab;
         w += p_in as usize;
         let f = sp / (sp - sq);
-        dst.x[w & MASK] = px + f * (sx[k1 & MASK] - px);
-        dst.y[w & MASK] = py + f * (sy[k1 & MASK] - py);
+        dst.v[w & MASK] = [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])];
         dst.o[w & MASK] = if p_in { owner } else { lab };
         w += (p_in != (sq >= 0.0)) as usize;
-        sp = sq;
+        (p, sp) = (q, sq);
     }
     dst.len = w;
     any_out
@@ -263,14 +264,27 @@ pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
 #[inline]
 pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> {
     let n = px.len();
-    if n < 3 || py.len() != n || po.len() != n {
+    if py.len() != n || po.len() != n {
         return None;
     }
-    let (x0, y0) = (px[0], py[0]);
+    summarize_with(n, |k| [px[k], py[k]], |k| po[k])
+}
+
+/// [`summarize`] of the polygon of `n` vertices `vertex(k)` with outgoing-edge owners
+/// `owner_of(k)`, k < n, whatever their storage (one body for [`ClipPoly`] and [`SmallPoly`]).
+#[inline(always)]
+fn summarize_with(n: usize, vertex: impl Fn(usize) -> [f64; 2], owner_of: impl Fn(usize) -> u8) -> Option<Overlap> {
+    if n < 3 {
+        return None;
+    }
+    let px = |k: usize| vertex(k)[0];
+    let py = |k: usize| vertex(k)[1];
+    let po = owner_of;
+    let (x0, y0) = (px(0), py(0));
     let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
     for k in 1..n - 1 {
-        let (ux, uy) = (px[k] - x0, py[k] - y0);
-        let (vx, vy) = (px[k + 1] - x0, py[k + 1] - y0);
+        let (ux, uy) = (px(k) - x0, py(k) - y0);
+        let (vx, vy) = (px(k + 1) - x0, py(k + 1) - y0);
         let cr = ux * vy - uy * vx;
         a2 += cr;
         cx += cr * (ux + vx);
@@ -281,8 +295,8 @@ pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> 
     }
     let centroid = [x0 + cx / (3.0 * a2), y0 + cy / (3.0 * a2)];
     let is_point = |k: usize| {
-        let prev = po[if k == 0 { n - 1 } else { k - 1 }];
-        let cur = po[k];
+        let prev = po(if k == 0 { n - 1 } else { k - 1 });
+        let cur = po(k);
         prev != cur && prev != ARTIFICIAL && cur != ARTIFICIAL
     };
     let first = (0..n).find(|&k| is_point(k));
@@ -295,13 +309,13 @@ pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> 
     };
     let Some(f) = first else { return Some(out) };
     let (mut tx, mut ty) = (0.0, 0.0);
-    let (mut qx, mut qy, mut owner) = (px[f], py[f], po[f]);
+    let (mut qx, mut qy, mut owner) = (px(f), py(f), po(f));
     let (mut prx, mut pry) = (0.0, 0.0); // previous vertex relative to q
     let mut cap2 = 0.0;
     let mut k = f;
     for _ in 0..n {
         k = if k + 1 == n { 0 } else { k + 1 };
-        let (rx, ry) = (px[k] - qx, py[k] - qy);
+        let (rx, ry) = (px(k) - qx, py(k) - qy);
         cap2 += prx * ry - pry * rx;
         if is_point(k) {
             out.points += 1;
@@ -321,9 +335,9 @@ pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> 
                     _ => {}
                 }
             }
-            qx = px[k];
-            qy = py[k];
-            owner = po[k];
+            qx = px(k);
+            qy = py(k);
+            owner = po(k);
             prx = 0.0;
             pry = 0.0;
             cap2 = 0.0;

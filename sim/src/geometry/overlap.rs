@@ -358,8 +358,7 @@ fn place_small(p: &PolygonRef<'_>, nearest: usize, origin: [f64; 2], owner: u8, 
     let mut k = if nearest == 0 { n - 1 } else { nearest - 1 };
     for e in 0..n.min(SMALL_ROOM) {
         let u = dirs[k];
-        out.x[e] = ox + rc * u[0] - rs * u[1];
-        out.y[e] = oy + rs * u[0] + rc * u[1];
+        out.v[e] = [ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1]];
         out.o[e] = owner;
         k += 1;
         if k == n {
