@@ -370,7 +370,7 @@ fn place_small(p: &PolygonRef<'_>, nearest: usize, origin: [f64; 2], owner: u8, 
 
 /// The overlap of two whole polygons of at most [`SMALL_POLYGON`] sides: the clipping of
 /// [`clip_overlap`] (A clipped by the lines of B from the one facing A on, the lines that A's
-/// disc lies inside skipped) on the fixed buffers of [`SmallPoly`] with the one-pass
+/// disc lies inside skipped) on the fixed buffers of [`SmallPoly`] with the two-pass
 /// [`clip_small`], so the same operations in the same order and the same result to the bit,
 /// at less bookkeeping per vertex. The skip is decided before B's vertices are placed: edge k
 /// of B lies on the line (x − c_B)·m_k = r_B·cos(π/N_B) (outward unit normal m_k), so A's disc
