@@ -25,17 +25,12 @@ pub struct Tangential {
 pub fn cundall_strack(ft_prev: f64, kt: f64, dt: f64, vt: f64, mu: f64, fn_: f64) -> Tangential {
     let trial = ft_prev - kt * dt * vt;
     let cap = mu * fn_;
-    if trial.abs() > cap {
-        Tangential {
-            force: cap.copysign(trial),
-            sliding: true,
-        }
-    } else {
-        Tangential {
-            force: trial,
-            sliding: false,
-        }
-    }
+    let sliding = trial.abs() > cap;
+    // min(|trial|, cap) with the sign of the trial value: cap·sgn when sliding, the trial value
+    // itself otherwise (to the bit, ±0 included), computed without a branch: whether a contact
+    // slides this step is data, and the branch on it was mispredicted often enough to show
+    let force = trial.abs().min(cap).copysign(trial);
+    Tangential { force, sliding }
 }
 
 #[cfg(test)]
