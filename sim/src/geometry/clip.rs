@@ -282,12 +282,44 @@ pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> 
 /// `owner_of(k)`, k < n, whatever their storage (one body for [`ClipPoly`] and [`SmallPoly`]).
 #[inline(always)]
 fn summarize_with(n: usize, vertex: impl Fn(usize) -> [f64; 2], owner_of: impl Fn(usize) -> u8) -> Option<Overlap> {
+    summarize_impl(n, vertex, owner_of, true)
+}
+
+/// [`summarize_with`]; with `chord_shortcut` an overlap with exactly two intersection points
+/// (nearly every contact) takes its tangent straight from the chord, t = (q₁ − q₀)/|q₁ − q₀|
+/// with q₀ → q₁ the piece of ∂A (module docs), instead of from the walk along the boundary.
+/// The walk gives t = (w_A + w_B)·c/|(w_A + w_B)·c| for that chord c (the chord of ∂B's piece
+/// is −c exactly), the same direction; the shortcut skips the two caps, their weights and a
+/// second normalisation (a square root and four divisions, and the walk's branches on the
+/// point pattern), and differs from the walk in the last bits of t only (a few ulp, see the
+/// test `chord_shortcut_matches_the_walk`): area, centroid, points and width are the walk's
+/// to the bit. (Where both caps vanish in rounding the walk finds no tangent and the
+/// shortcut the chord's.) Without it (`false`, the tests' reference) every polygon takes the
+/// walk, as polygons with four or more points and ones of more than 64 vertices still do.
+#[inline(always)]
+fn summarize_impl(
+    n: usize,
+    vertex: impl Fn(usize) -> [f64; 2],
+    owner_of: impl Fn(usize) -> u8,
+    chord_shortcut: bool,
+) -> Option<Overlap> {
     if n < 3 {
         return None;
     }
     let px = |k: usize| vertex(k)[0];
     let py = |k: usize| vertex(k)[1];
-    let po = owner_of;
+    let po = &owner_of;
+    let is_point = |k: usize| {
+        let prev = po(if k == 0 { n - 1 } else { k - 1 });
+        let cur = po(k);
+        prev != cur && prev != ARTIFICIAL && cur != ARTIFICIAL
+    };
+    // the intersection points as bits (for n ≤ 64), marked in the area loop
+    let bit = |k: usize| {
+        let (prev, cur) = (po(k - 1), po(k));
+        (((prev != cur) & (prev != ARTIFICIAL) & (cur != ARTIFICIAL)) as u64) << (k & 63)
+    };
+    let mut mask = (is_point(0) as u64) | bit(n - 1);
     let (x0, y0) = (px(0), py(0));
     let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
     for k in 1..n - 1 {
@@ -297,17 +329,12 @@ fn summarize_with(n: usize, vertex: impl Fn(usize) -> [f64; 2], owner_of: impl F
         a2 += cr;
         cx += cr * (ux + vx);
         cy += cr * (uy + vy);
+        mask |= bit(k);
     }
     if a2 <= 0.0 {
         return None;
     }
     let centroid = [x0 + cx / (3.0 * a2), y0 + cy / (3.0 * a2)];
-    let is_point = |k: usize| {
-        let prev = po(if k == 0 { n - 1 } else { k - 1 });
-        let cur = po(k);
-        prev != cur && prev != ARTIFICIAL && cur != ARTIFICIAL
-    };
-    let first = (0..n).find(|&k| is_point(k));
     let mut out = Overlap {
         area: 0.5 * a2,
         centroid,
@@ -315,6 +342,28 @@ fn summarize_with(n: usize, vertex: impl Fn(usize) -> [f64; 2], owner_of: impl F
         points: 0,
         width: 0.0,
     };
+    if chord_shortcut && n <= 64 && mask.count_ones() == 2 {
+        let (p, q) = (mask.trailing_zeros() as usize, 63 - mask.leading_zeros() as usize);
+        // the piece of ∂A starts at the point whose outgoing edge is A's
+        let ends = match (po(p), po(q)) {
+            (OWNER_A, OWNER_B) => Some((p, q)),
+            (OWNER_B, OWNER_A) => Some((q, p)),
+            _ => None,
+        };
+        if let Some((s, e)) = ends {
+            let (rx, ry) = (px(e) - px(s), py(e) - py(s));
+            let len = (rx * rx + ry * ry).sqrt();
+            out.points = 2;
+            if len > 0.0 {
+                out.width = len;
+                if len.is_finite() {
+                    out.tangent = Some([rx / len, ry / len]);
+                }
+            }
+            return Some(out);
+        }
+    }
+    let first = (0..n).find(|&k| is_point(k));
     let Some(f) = first else { return Some(out) };
     let (mut tx, mut ty) = (0.0, 0.0);
     let (mut qx, mut qy, mut owner) = (px(f), py(f), po(f));
@@ -371,6 +420,74 @@ mod tests {
             p.push(q[0], q[1], o);
         }
         p
+    }
+
+    /// The overlap polygon of two regular polygons as the whole-polygon clipping builds it: A
+    /// (owner A) clipped by the edge lines of B (owner B), labels kept.
+    fn overlap_polygon(na: u32, nb: u32, ra: f64, rb: f64, d: f64, phi: f64, ta: f64, tb: f64) -> ClipPoly {
+        use crate::geometry::UnitPolygon;
+        let va = UnitPolygon::new(na).vertices([0.003, -0.001], ra, ta);
+        let vb = UnitPolygon::new(nb).vertices([0.003 + d * phi.cos(), -0.001 + d * phi.sin()], rb, tb);
+        let (mut cur, mut nxt) = (poly(&va, OWNER_A), ClipPoly::default());
+        for k in 0..vb.len() {
+            if clip_by_line(&mut cur, vb[k], vb[(k + 1) % vb.len()], OWNER_B, &mut nxt, true) {
+                std::mem::swap(&mut cur, &mut nxt);
+                if cur.len < 3 {
+                    break;
+                }
+            }
+        }
+        cur
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(4000))]
+
+        /// The two-point chord shortcut of [`summarize_impl`] against the walk it replaces
+        /// (the reference): area, centroid, point count and width equal to the bit, the
+        /// tangent within 4 ulp of 1 per component (both are unit vectors along the same
+        /// chord, normalised once or twice), and the walk's path kept for four or more
+        /// points. Hexagons and N = 3..8 of any size ratio and depth, and 64-gons.
+        #[test]
+        fn chord_shortcut_matches_the_walk(
+            na in proptest::prop_oneof![proptest::strategy::Just(6u32), 3u32..=8, proptest::strategy::Just(64u32)],
+            nb in proptest::prop_oneof![proptest::strategy::Just(6u32), 3u32..=8, proptest::strategy::Just(64u32)],
+            ra in 0.002f64..0.006,
+            rb in 0.002f64..0.006,
+            depth in 0.0f64..1.05,
+            phi in 0.0f64..(2.0 * std::f64::consts::PI),
+            ta in -10.0f64..10.0,
+            tb in -10.0f64..10.0,
+        ) {
+            let p = overlap_polygon(na, nb, ra, rb, (ra + rb) * depth, phi, ta, tb);
+            let n = p.len;
+            let shortcut = summarize_impl(n, |k| [p.x[k], p.y[k]], |k| p.o[k], true);
+            let walk = summarize_impl(n, |k| [p.x[k], p.y[k]], |k| p.o[k], false);
+            match (shortcut, walk) {
+                (None, None) => {}
+                (Some(x), Some(y)) => {
+                    proptest::prop_assert_eq!(x.area.to_bits(), y.area.to_bits());
+                    proptest::prop_assert_eq!(x.centroid.map(f64::to_bits), y.centroid.map(f64::to_bits));
+                    proptest::prop_assert_eq!(x.points, y.points);
+                    proptest::prop_assert_eq!(x.width.to_bits(), y.width.to_bits());
+                    match (x.tangent, y.tangent) {
+                        (Some(a), Some(b)) => {
+                            let tol = 4.0 * f64::EPSILON;
+                            proptest::prop_assert!(
+                                (a[0] - b[0]).abs() <= tol && (a[1] - b[1]).abs() <= tol,
+                                "tangent {a:?} vs walk {b:?}"
+                            );
+                            if x.points != 2 {
+                                proptest::prop_assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+                            }
+                        }
+                        (None, None) => {}
+                        (a, b) => proptest::prop_assert!(false, "tangent {a:?} vs walk {b:?}"),
+                    }
+                }
+                (x, y) => proptest::prop_assert!(false, "{x:?} vs walk {y:?}"),
+            }
+        }
     }
 
     #[test]
