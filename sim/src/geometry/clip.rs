@@ -195,10 +195,11 @@ impl SmallPoly {
     }
 }
 
-/// The branch-free [`clip_by_line`] on fixed buffers, in two passes: the sides of all
-/// vertices first, into a stack array, and only if a vertex lies outside the output loop,
-/// which reads them back (returns true); otherwise it returns false and leaves `dst`
-/// untouched. On the hexagon pile 44 % of the clip lines that the disc test of
+/// The branch-free [`clip_by_line`] on fixed buffers, in two passes: whether any vertex lies
+/// outside first (an or over the sides, nothing stored), and only then the output loop, which
+/// computes the sides again, with the same operations, hence the same values, and carries each
+/// from its vertex's incoming edge to its outgoing one (returns true); otherwise it returns
+/// false and leaves `dst` untouched. On the hexagon pile 44 % of the clip lines that the disc test of
 /// [`super::overlap`] keeps do not cut the polygon clipped so far (mostly the edges beside
 /// B's facing edge, once the facing edge has cut A down to a sliver): those now cost the sides
 /// alone, and the next clip reads the current polygon instead of waiting for a full rewrite
@@ -214,20 +215,17 @@ pub fn clip_small(src: &SmallPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mu
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
     let (sv, so) = (&src.v, &src.o);
     let side = |p: [f64; 2]| ex * (p[1] - a[1]) - ey * (p[0] - a[0]);
-    let mut sides = [0.0f64; SMALL_ROOM / 2];
-    let mut any_out = false;
-    for (s, p) in sides.iter_mut().zip(&sv[..n]) {
-        *s = side(*p);
-        any_out |= *s < 0.0;
-    }
+    let any_out = sv[..n].iter().fold(false, |out, p| out | (side(*p) < 0.0));
     if !any_out {
         return false;
     }
     let mut w = 0;
-    let (mut p, mut sp) = (sv[0], sides[0]);
+    let mut p = sv[0];
+    let mut sp = side(p);
     for k in 0..n {
         let k1 = if k + 1 == n { 0 } else { k + 1 };
-        let (q, sq) = (sv[k1 & MASK], sides[k1 & (SMALL_ROOM / 2 - 1)]);
+        let q = sv[k1 & MASK];
+        let sq = side(q);
         let lab = so[k & MASK];
         let p_in = sp >= 0.0;
         dst.v[w & MASK] = p;
