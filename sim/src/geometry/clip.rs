@@ -165,11 +165,12 @@ pub const SMALL_ROOM: usize = 32;
 
 /// A labelled convex polygon of at most [`SMALL_ROOM`]/2 vertices in fixed, stack-held
 /// buffers: the whole-polygon clipping of small polygons ([`clip_small`]) without the bounds
-/// bookkeeping of the growable [`ClipPoly`].
+/// bookkeeping of the growable [`ClipPoly`]. A vertex is stored as one (x, y) pair, so that it
+/// is read and written in one access and its two coordinates are computed side by side (the
+/// same operations per coordinate as on separate x and y arrays, so the same bits).
 #[derive(Clone, Copy, Debug)]
 pub struct SmallPoly {
-    pub x: [f64; SMALL_ROOM],
-    pub y: [f64; SMALL_ROOM],
+    pub v: [[f64; 2]; SMALL_ROOM],
     pub o: [u8; SMALL_ROOM],
     pub len: usize,
 }
@@ -177,8 +178,7 @@ pub struct SmallPoly {
 impl Default for SmallPoly {
     fn default() -> SmallPoly {
         SmallPoly {
-            x: [0.0; SMALL_ROOM],
-            y: [0.0; SMALL_ROOM],
+            v: [[0.0; 2]; SMALL_ROOM],
             o: [0; SMALL_ROOM],
             len: 0,
         }
@@ -189,17 +189,22 @@ impl SmallPoly {
     /// Summary of this polygon ([`summarize`]).
     #[inline]
     pub fn summarize(&self) -> Option<Overlap> {
-        let n = self.len;
-        summarize_vertices(&self.x[..n], &self.y[..n], &self.o[..n])
+        const MASK: usize = SMALL_ROOM - 1;
+        let n = self.len.min(SMALL_ROOM);
+        summarize_with(n, |k| self.v[k & MASK], |k| self.o[k & MASK])
     }
 }
 
-/// The branch-free [`clip_by_line`] on fixed buffers, in one pass: the side of each vertex is
-/// computed once, as the far end of its incoming edge, and carried to its outgoing edge, and
-/// the output is written while the sides are found; when no vertex lies outside (a no-op
-/// clip) it returns false and `dst` is to be ignored. The points and labels are those of
-/// [`clip_by_line`] to the bit (same operations in the same order). `src.len` must be at most
-/// [`SMALL_ROOM`]/2.
+/// The branch-free [`clip_by_line`] on fixed buffers, in two passes: whether any vertex lies
+/// outside first (an or over the sides, nothing stored), and only then the output loop, which
+/// computes the sides again, with the same operations, hence the same values, and carries each
+/// from its vertex's incoming edge to its outgoing one (returns true); otherwise it returns
+/// false and leaves `dst` untouched. On the hexagon pile 44 % of the clip lines that the disc test of
+/// [`super::overlap`] keeps do not cut the polygon clipped so far (mostly the edges beside
+/// B's facing edge, once the facing edge has cut A down to a sliver): those now cost the sides
+/// alone, and the next clip reads the current polygon instead of waiting for a full rewrite
+/// of it. The points and labels are those of [`clip_by_line`] to the bit (same operations in
+/// the same order). `src.len` must be at most [`SMALL_ROOM`]/2.
 #[inline]
 pub fn clip_small(src: &SmallPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mut SmallPoly) -> bool {
     debug_assert!(src.len <= SMALL_ROOM / 2);
@@ -208,30 +213,32 @@ pub fn clip_small(src: &SmallPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mu
     let n = src.len.min(SMALL_ROOM / 2);
     const MASK: usize = SMALL_ROOM - 1;
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-    let (sx, sy, so) = (&src.x, &src.y, &src.o);
-    let side = |k: usize| ex * (sy[k & MASK] - a[1]) - ey * (sx[k & MASK] - a[0]);
-    let mut sp = side(0);
-    let mut any_out = sp < 0.0;
+    let (sv, so) = (&src.v, &src.o);
+    let side = |p: [f64; 2]| ex * (p[1] - a[1]) - ey * (p[0] - a[0]);
+    let any_out = sv[..n].iter().fold(false, |out, p| out | (side(*p) < 0.0));
+    if !any_out {
+        return false;
+    }
     let mut w = 0;
+    let mut p = sv[0];
+    let mut sp = side(p);
     for k in 0..n {
         let k1 = if k + 1 == n { 0 } else { k + 1 };
-        let sq = side(k1);
-        any_out |= sq < 0.0;
-        let (px, py, lab) = (sx[k & MASK], sy[k & MASK], so[k & MASK]);
+        let q = sv[k1 & MASK];
+        let sq = side(q);
+        let lab = so[k & MASK];
         let p_in = sp >= 0.0;
-        dst.x[w & MASK] = px;
-        dst.y[w & MASK] = py;
+        dst.v[w & MASK] = p;
         dst.o[w & MASK] = lab;
         w += p_in as usize;
         let f = sp / (sp - sq);
-        dst.x[w & MASK] = px + f * (sx[k1 & MASK] - px);
-        dst.y[w & MASK] = py + f * (sy[k1 & MASK] - py);
+        dst.v[w & MASK] = [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])];
         dst.o[w & MASK] = if p_in { owner } else { lab };
         w += (p_in != (sq >= 0.0)) as usize;
-        sp = sq;
+        (p, sp) = (q, sq);
     }
     dst.len = w;
-    any_out
+    true
 }
 
 /// Area, force point and contact line of an overlap polygon.
@@ -263,29 +270,69 @@ pub fn summarize(p: &ClipPoly) -> Option<Overlap> {
 #[inline]
 pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> {
     let n = px.len();
-    if n < 3 || py.len() != n || po.len() != n {
+    if py.len() != n || po.len() != n {
         return None;
     }
-    let (x0, y0) = (px[0], py[0]);
+    summarize_with(n, |k| [px[k], py[k]], |k| po[k])
+}
+
+/// [`summarize`] of the polygon of `n` vertices `vertex(k)` with outgoing-edge owners
+/// `owner_of(k)`, k < n, whatever their storage (one body for [`ClipPoly`] and [`SmallPoly`]).
+#[inline(always)]
+fn summarize_with(n: usize, vertex: impl Fn(usize) -> [f64; 2], owner_of: impl Fn(usize) -> u8) -> Option<Overlap> {
+    summarize_impl(n, vertex, owner_of, true)
+}
+
+/// [`summarize_with`]; with `chord_shortcut` an overlap with exactly two intersection points
+/// (nearly every contact) takes its tangent straight from the chord, t = (q₁ − q₀)/|q₁ − q₀|
+/// with q₀ → q₁ the piece of ∂A (module docs), instead of from the walk along the boundary.
+/// The walk gives t = (w_A + w_B)·c/|(w_A + w_B)·c| for that chord c (the chord of ∂B's piece
+/// is −c exactly), the same direction; the shortcut skips the two caps, their weights and a
+/// second normalisation (a square root and four divisions, and the walk's branches on the
+/// point pattern), and differs from the walk in the last bits of t only (a few ulp, see the
+/// test `chord_shortcut_matches_the_walk`): area, centroid, points and width are the walk's
+/// to the bit. (Where both caps vanish in rounding the walk finds no tangent and the
+/// shortcut the chord's.) Without it (`false`, the tests' reference) every polygon takes the
+/// walk, as polygons with four or more points and ones of more than 64 vertices still do.
+#[inline(always)]
+fn summarize_impl(
+    n: usize,
+    vertex: impl Fn(usize) -> [f64; 2],
+    owner_of: impl Fn(usize) -> u8,
+    chord_shortcut: bool,
+) -> Option<Overlap> {
+    if n < 3 {
+        return None;
+    }
+    let px = |k: usize| vertex(k)[0];
+    let py = |k: usize| vertex(k)[1];
+    let po = &owner_of;
+    let is_point = |k: usize| {
+        let prev = po(if k == 0 { n - 1 } else { k - 1 });
+        let cur = po(k);
+        prev != cur && prev != ARTIFICIAL && cur != ARTIFICIAL
+    };
+    // the intersection points as bits (for n ≤ 64), marked in the area loop
+    let bit = |k: usize| {
+        let (prev, cur) = (po(k - 1), po(k));
+        (((prev != cur) & (prev != ARTIFICIAL) & (cur != ARTIFICIAL)) as u64) << (k & 63)
+    };
+    let mut mask = (is_point(0) as u64) | bit(n - 1);
+    let (x0, y0) = (px(0), py(0));
     let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
     for k in 1..n - 1 {
-        let (ux, uy) = (px[k] - x0, py[k] - y0);
-        let (vx, vy) = (px[k + 1] - x0, py[k + 1] - y0);
+        let (ux, uy) = (px(k) - x0, py(k) - y0);
+        let (vx, vy) = (px(k + 1) - x0, py(k + 1) - y0);
         let cr = ux * vy - uy * vx;
         a2 += cr;
         cx += cr * (ux + vx);
         cy += cr * (uy + vy);
+        mask |= bit(k);
     }
     if a2 <= 0.0 {
         return None;
     }
     let centroid = [x0 + cx / (3.0 * a2), y0 + cy / (3.0 * a2)];
-    let is_point = |k: usize| {
-        let prev = po[if k == 0 { n - 1 } else { k - 1 }];
-        let cur = po[k];
-        prev != cur && prev != ARTIFICIAL && cur != ARTIFICIAL
-    };
-    let first = (0..n).find(|&k| is_point(k));
     let mut out = Overlap {
         area: 0.5 * a2,
         centroid,
@@ -293,15 +340,37 @@ pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> 
         points: 0,
         width: 0.0,
     };
+    if chord_shortcut && n <= 64 && mask.count_ones() == 2 {
+        let (p, q) = (mask.trailing_zeros() as usize, 63 - mask.leading_zeros() as usize);
+        // the piece of ∂A starts at the point whose outgoing edge is A's
+        let ends = match (po(p), po(q)) {
+            (OWNER_A, OWNER_B) => Some((p, q)),
+            (OWNER_B, OWNER_A) => Some((q, p)),
+            _ => None,
+        };
+        if let Some((s, e)) = ends {
+            let (rx, ry) = (px(e) - px(s), py(e) - py(s));
+            let len = (rx * rx + ry * ry).sqrt();
+            out.points = 2;
+            if len > 0.0 {
+                out.width = len;
+                if len.is_finite() {
+                    out.tangent = Some([rx / len, ry / len]);
+                }
+            }
+            return Some(out);
+        }
+    }
+    let first = (0..n).find(|&k| is_point(k));
     let Some(f) = first else { return Some(out) };
     let (mut tx, mut ty) = (0.0, 0.0);
-    let (mut qx, mut qy, mut owner) = (px[f], py[f], po[f]);
+    let (mut qx, mut qy, mut owner) = (px(f), py(f), po(f));
     let (mut prx, mut pry) = (0.0, 0.0); // previous vertex relative to q
     let mut cap2 = 0.0;
     let mut k = f;
     for _ in 0..n {
         k = if k + 1 == n { 0 } else { k + 1 };
-        let (rx, ry) = (px[k] - qx, py[k] - qy);
+        let (rx, ry) = (px(k) - qx, py(k) - qy);
         cap2 += prx * ry - pry * rx;
         if is_point(k) {
             out.points += 1;
@@ -321,9 +390,9 @@ pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> 
                     _ => {}
                 }
             }
-            qx = px[k];
-            qy = py[k];
-            owner = po[k];
+            qx = px(k);
+            qy = py(k);
+            owner = po(k);
             prx = 0.0;
             pry = 0.0;
             cap2 = 0.0;
@@ -349,6 +418,74 @@ mod tests {
             p.push(q[0], q[1], o);
         }
         p
+    }
+
+    /// The overlap polygon of two regular polygons as the whole-polygon clipping builds it: A
+    /// (owner A) clipped by the edge lines of B (owner B), labels kept.
+    fn overlap_polygon(na: u32, nb: u32, ra: f64, rb: f64, d: f64, phi: f64, ta: f64, tb: f64) -> ClipPoly {
+        use crate::geometry::UnitPolygon;
+        let va = UnitPolygon::new(na).vertices([0.003, -0.001], ra, ta);
+        let vb = UnitPolygon::new(nb).vertices([0.003 + d * phi.cos(), -0.001 + d * phi.sin()], rb, tb);
+        let (mut cur, mut nxt) = (poly(&va, OWNER_A), ClipPoly::default());
+        for k in 0..vb.len() {
+            if clip_by_line(&mut cur, vb[k], vb[(k + 1) % vb.len()], OWNER_B, &mut nxt, true) {
+                std::mem::swap(&mut cur, &mut nxt);
+                if cur.len < 3 {
+                    break;
+                }
+            }
+        }
+        cur
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(4000))]
+
+        /// The two-point chord shortcut of [`summarize_impl`] against the walk it replaces
+        /// (the reference): area, centroid, point count and width equal to the bit, the
+        /// tangent within 4 ulp of 1 per component (both are unit vectors along the same
+        /// chord, normalised once or twice), and the walk's path kept for four or more
+        /// points. Hexagons and N = 3..8 of any size ratio and depth, and 64-gons.
+        #[test]
+        fn chord_shortcut_matches_the_walk(
+            na in proptest::prop_oneof![proptest::strategy::Just(6u32), 3u32..=8, proptest::strategy::Just(64u32)],
+            nb in proptest::prop_oneof![proptest::strategy::Just(6u32), 3u32..=8, proptest::strategy::Just(64u32)],
+            ra in 0.002f64..0.006,
+            rb in 0.002f64..0.006,
+            depth in 0.0f64..1.05,
+            phi in 0.0f64..(2.0 * std::f64::consts::PI),
+            ta in -10.0f64..10.0,
+            tb in -10.0f64..10.0,
+        ) {
+            let p = overlap_polygon(na, nb, ra, rb, (ra + rb) * depth, phi, ta, tb);
+            let n = p.len;
+            let shortcut = summarize_impl(n, |k| [p.x[k], p.y[k]], |k| p.o[k], true);
+            let walk = summarize_impl(n, |k| [p.x[k], p.y[k]], |k| p.o[k], false);
+            match (shortcut, walk) {
+                (None, None) => {}
+                (Some(x), Some(y)) => {
+                    proptest::prop_assert_eq!(x.area.to_bits(), y.area.to_bits());
+                    proptest::prop_assert_eq!(x.centroid.map(f64::to_bits), y.centroid.map(f64::to_bits));
+                    proptest::prop_assert_eq!(x.points, y.points);
+                    proptest::prop_assert_eq!(x.width.to_bits(), y.width.to_bits());
+                    match (x.tangent, y.tangent) {
+                        (Some(a), Some(b)) => {
+                            let tol = 4.0 * f64::EPSILON;
+                            proptest::prop_assert!(
+                                (a[0] - b[0]).abs() <= tol && (a[1] - b[1]).abs() <= tol,
+                                "tangent {a:?} vs walk {b:?}"
+                            );
+                            if x.points != 2 {
+                                proptest::prop_assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+                            }
+                        }
+                        (None, None) => {}
+                        (a, b) => proptest::prop_assert!(false, "tangent {a:?} vs walk {b:?}"),
+                    }
+                }
+                (x, y) => proptest::prop_assert!(false, "{x:?} vs walk {y:?}"),
+            }
+        }
     }
 
     #[test]
