@@ -47,6 +47,9 @@ struct BlockPartial {
     max_overlap: f64,
 }
 
+/// `World::wall_held` with every wall's bit set.
+const ALL_WALLS_HELD: u8 = 0b1111;
+
 /// A 2D polygon DEM world (see the module docs).
 pub struct World {
     params: MaterialParams,
@@ -58,6 +61,11 @@ pub struct World {
     nl: NeighborList,
     walls: WallState,
     wall_slots: Vec<[WallSlot; 4]>,
+    /// Per grain, bit w set unless slot w of `wall_slots` is known to be empty (area and
+    /// history 0): the gather reads a grain's wall slots only where a bit is set, so that the
+    /// ~190 bytes of slots of each of the many grains far from every wall are not loaded at
+    /// every step. Set for all walls wherever slots are written outside the gather.
+    wall_held: Vec<u8>,
     servo: ServoParams,
     limits: StabilityLimits,
     threads: usize,
@@ -138,6 +146,7 @@ impl World {
                 }; 4];
                 n
             ],
+            wall_held: vec![ALL_WALLS_HELD; n],
             servo: ServoParams::default(),
             limits: StabilityLimits::default(),
             threads,

@@ -110,6 +110,7 @@ impl World {
                 s.a_prev = -1.0;
             }
         }
+        self.wall_held.fill(super::ALL_WALLS_HELD);
         self.time = 0.0;
         self.steps = 0;
         self.compute_forces(0.0);

@@ -31,6 +31,19 @@ pub const GRAIN_BLOCK: usize = 256;
 /// Pairs per block in the pair loop.
 pub const PAIR_BLOCK: usize = 256;
 
+/// Blocks per parallel task when `blocks` blocks are shared by `threads` threads: one
+/// contiguous span of blocks per thread. Rayon hands the first span to the thread that runs the
+/// step and the second to the other worker, the same ones at every step, so each thread keeps
+/// integrating, evaluating and gathering the same grains and pairs and finds them in its own
+/// cache. With blocks handed out one at a time (as work stealing does), which thread gets a
+/// block changes from step to step, and a large part of the grain and pair data moves between
+/// the cores' caches at every step. The blocks inside a span are processed in order, and every
+/// block keeps its own partial results, so the reductions (and the results) do not depend on
+/// the span.
+fn span_blocks(blocks: usize, threads: usize) -> usize {
+    blocks.div_ceil(threads.max(1)).max(1)
+}
+
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
@@ -144,32 +157,36 @@ impl World {
         let parts = &mut self.grain_partials;
         let travel = &mut self.nl.travel;
         let b = GRAIN_BLOCK;
+        // one contiguous span of blocks per thread (see [`span_blocks`])
+        let span = span_blocks(parts.len(), self.threads);
+        let run = |(((pos, th), vel), acc): (((&mut [[f64; 4]], &mut [f64]), &mut [[f64; 3]]), &[[f64; 3]]),
+                   ((rp, part), (travel, rad)): ((&[[f64; 2]], &mut [BlockPartial]), (&mut [f64], &[f64]))| {
+            pos.chunks_mut(b)
+                .zip(th.chunks_mut(b))
+                .zip(vel.chunks_mut(b))
+                .zip(acc.chunks(b))
+                .zip(rp.chunks(b).zip(part.iter_mut()).zip(travel.chunks_mut(b).zip(rad.chunks(b))))
+                .for_each(work)
+        };
         match &self.pool {
             Some(pool) => pool.install(|| {
+                let s = span * b;
                 g.pos
-                    .par_chunks_mut(b)
-                    .zip(g.theta.par_chunks_mut(b))
-                    .zip(g.vel.par_chunks_mut(b))
-                    .zip(g.acc.par_chunks(b))
+                    .par_chunks_mut(s)
+                    .zip(g.theta.par_chunks_mut(s))
+                    .zip(g.vel.par_chunks_mut(s))
+                    .zip(g.acc.par_chunks(s))
                     .zip(
-                        refp.par_chunks(b)
-                            .zip(parts.par_iter_mut())
-                            .zip(travel.par_chunks_mut(b).zip(radius.par_chunks(b))),
+                        refp.par_chunks(s)
+                            .zip(parts.par_chunks_mut(span))
+                            .zip(travel.par_chunks_mut(s).zip(radius.par_chunks(s))),
                     )
-                    .for_each(work)
+                    .for_each(|(a, b)| run(a, b))
             }),
-            None => g
-                .pos
-                .chunks_mut(b)
-                .zip(g.theta.chunks_mut(b))
-                .zip(g.vel.chunks_mut(b))
-                .zip(g.acc.chunks(b))
-                .zip(
-                    refp.chunks(b)
-                        .zip(parts.iter_mut())
-                        .zip(travel.chunks_mut(b).zip(radius.chunks(b))),
-                )
-                .for_each(work),
+            None => run(
+                (((&mut g.pos[..], &mut g.theta[..]), &mut g.vel[..]), &g.acc[..]),
+                ((&refp[..], &mut parts[..]), (&mut travel[..], &radius[..])),
+            ),
         }
         let mut md: f64 = 0.0;
         let mut bad = false;
@@ -204,19 +221,20 @@ impl World {
         let pairs = &mut self.nl.pairs;
         let results = &mut self.nl.results;
         let pparts = &mut self.pair_partials;
+        let pb = PAIR_BLOCK;
+        let pair_run = |(block, res): (&mut [super::neighbors::PairSlot], &mut [[f64; 4]]), part: &mut [BlockPartial]| {
+            block.chunks_mut(pb).zip(res.chunks_mut(pb)).zip(part.iter_mut()).for_each(pair_work)
+        };
+        let span = span_blocks(pparts.len(), self.threads);
         match &self.pool {
             Some(pool) => pool.install(|| {
                 pairs
-                    .par_chunks_mut(PAIR_BLOCK)
-                    .zip(results.par_chunks_mut(PAIR_BLOCK))
-                    .zip(pparts.par_iter_mut())
-                    .for_each(pair_work)
+                    .par_chunks_mut(span * pb)
+                    .zip(results.par_chunks_mut(span * pb))
+                    .zip(pparts.par_chunks_mut(span))
+                    .for_each(|(a, p)| pair_run(a, p))
             }),
-            None => pairs
-                .chunks_mut(PAIR_BLOCK)
-                .zip(results.chunks_mut(PAIR_BLOCK))
-                .zip(pparts.iter_mut())
-                .for_each(pair_work),
+            None => pair_run((&mut pairs[..], &mut results[..]), &mut pparts[..]),
         }
         // 5. gather, walls, gravity, second half kick
         let results = &self.nl.results;
@@ -239,10 +257,10 @@ impl World {
             usize,
             (
                 (&'a mut [[f64; 3]], &'a mut [[f64; 3]]),
-                (&'a mut [[walls::WallSlot; 4]], &'a mut BlockPartial),
+                ((&'a mut [[walls::WallSlot; 4]], &'a mut [u8]), &'a mut BlockPartial),
             ),
         );
-        let gather = |(bi, ((vel, acc), (ws, part))): GatherBlock<'_>| {
+        let gather = |(bi, ((vel, acc), ((ws, held), part))): GatherBlock<'_>| {
             let base = bi * GRAIN_BLOCK;
             let mut out = BlockPartial::default();
             for k in 0..vel.len() {
@@ -266,12 +284,18 @@ impl World {
                 for w in 0..4 {
                     let slot = &mut ws[k][w];
                     let (nw, _) = walls::normal(w);
+                    let bit = 1u8 << w;
                     if pos[0] * nw[0] + pos[1] * nw[1] - offsets[w] + r <= 0.0 {
-                        if slot.area != 0.0 || slot.a_prev != 0.0 {
-                            *slot = walls::WallSlot::default();
+                        // the slot is read only if it may hold something (see `wall_held`)
+                        if held[k] & bit != 0 {
+                            if slot.area != 0.0 || slot.a_prev != 0.0 {
+                                *slot = walls::WallSlot::default();
+                            }
+                            held[k] &= !bit;
                         }
                         continue;
                     }
+                    held[k] |= bit;
                     let (f, t) = wall_contact(
                         slot,
                         w,
@@ -318,22 +342,32 @@ impl World {
         };
         let (vel, acc) = (&mut g.vel, &mut g.acc);
         let ws = &mut self.wall_slots;
+        let held = &mut self.wall_held;
         let parts = &mut self.grain_partials;
         let b = GRAIN_BLOCK;
+        let span = span_blocks(parts.len(), self.threads);
+        type GatherSpan<'a> = (
+            (&'a mut [[f64; 3]], &'a mut [[f64; 3]]),
+            ((&'a mut [[walls::WallSlot; 4]], &'a mut [u8]), &'a mut [BlockPartial]),
+        );
+        // blocks `first..` of a span of grains
+        let gather_run = |first: usize, ((vel, acc), ((ws, held), part)): GatherSpan<'_>| {
+            vel.chunks_mut(b)
+                .zip(acc.chunks_mut(b))
+                .zip(ws.chunks_mut(b).zip(held.chunks_mut(b)).zip(part.iter_mut()))
+                .enumerate()
+                .for_each(|(k, x)| gather((first + k, x)))
+        };
         match &self.pool {
             Some(pool) => pool.install(|| {
-                vel.par_chunks_mut(b)
-                    .zip(acc.par_chunks_mut(b))
-                    .zip(ws.par_chunks_mut(b).zip(parts.par_iter_mut()))
+                let s = span * b;
+                vel.par_chunks_mut(s)
+                    .zip(acc.par_chunks_mut(s))
+                    .zip(ws.par_chunks_mut(s).zip(held.par_chunks_mut(s)).zip(parts.par_chunks_mut(span)))
                     .enumerate()
-                    .for_each(gather)
+                    .for_each(|(si, x)| gather_run(si * span, x))
             }),
-            None => vel
-                .chunks_mut(b)
-                .zip(acc.chunks_mut(b))
-                .zip(ws.chunks_mut(b).zip(parts.iter_mut()))
-                .enumerate()
-                .for_each(gather),
+            None => gather_run(0, ((&mut vel[..], &mut acc[..]), ((&mut ws[..], &mut held[..]), &mut parts[..]))),
         }
         let mut force = [0.0; 4];
         let mut stiff = [0.0; 4];
@@ -348,5 +382,66 @@ impl World {
         self.walls.force = force;
         self.walls.stiffness = stiff;
         self.walls.contacts = count;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{BoxWalls, GrainInit, MaterialParams, Wall, WorldConfig, ALL_WALLS_HELD};
+    use super::*;
+
+    /// Three hexagons, the first pressed against the left wall and falling onto the floor.
+    fn world(threads: usize) -> World {
+        let grain = |x: f64, y: f64| GrainInit { sides: 6, radius: 2.5e-3, x, y, angle: 0.3 };
+        let cfg = WorldConfig {
+            params: MaterialParams::table_i(0.5),
+            dt: 2e-6,
+            gravity: 9.81,
+            walls: BoxWalls { left: -0.02, right: 0.02, bottom: 0.0, top: 0.1 },
+            threads,
+        };
+        World::new(cfg, &[grain(-0.0176, 0.0026), grain(0.0, 0.01), grain(0.01, 0.0024)]).unwrap()
+    }
+
+    /// Step `w` through contacts with the left wall that open, close and reopen; with `all_held`
+    /// every slot is read at every step, as before `wall_held` existed. Also returns how many
+    /// steps grain 0 touched the left wall and how many it spent with its bit cleared.
+    fn wall_history(mut w: World, all_held: bool) -> (World, usize, usize) {
+        let left = walls::index(Wall::Left);
+        let (mut touching, mut cleared) = (0, 0);
+        for x in [-0.02, -0.0199, -0.05, -0.0199, -0.05] {
+            w.set_wall_position(Wall::Left, x);
+            for _ in 0..200 {
+                if all_held {
+                    w.wall_held.fill(ALL_WALLS_HELD);
+                }
+                w.step().unwrap();
+                touching += (w.wall_slots[0][left].area > 0.0) as usize;
+                cleared += (w.wall_held[0] & (1 << left) == 0) as usize;
+            }
+        }
+        (w, touching, cleared)
+    }
+
+    #[test]
+    fn wall_held_skips_only_empty_slots() {
+        for threads in [1, 2] {
+            let (fast, touching, cleared) = wall_history(world(threads), false);
+            let (plain, ..) = wall_history(world(threads), true);
+            assert_eq!(fast.wall_slots, plain.wall_slots);
+            assert_eq!(fast.grains.pos, plain.grains.pos);
+            assert_eq!(fast.grains.vel, plain.grains.vel);
+            // the history did open and close the left-wall contact of grain 0
+            assert!(touching > 0 && cleared > 0, "touching {touching} steps, cleared {cleared}");
+            // a cleared bit always means an empty slot
+            for (k, ws) in fast.wall_slots.iter().enumerate() {
+                for (w, s) in ws.iter().enumerate() {
+                    let empty = s.area == 0.0 && s.a_prev == 0.0;
+                    assert!(empty || fast.wall_held[k] & (1 << w) != 0, "grain {k}, wall {w}: {s:?}");
+                }
+            }
+            // the grain in the middle touches no wall
+            assert_eq!(fast.wall_held[1], 0);
+        }
     }
 }
