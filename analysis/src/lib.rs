@@ -36,6 +36,7 @@ pub mod ellipse;
 pub mod orientation;
 pub mod frame_columns;
 pub mod frame_analysis;
+pub mod delta_packed;
 pub mod table_pages;
 pub mod tables;
 pub mod summary;

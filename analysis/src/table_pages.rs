@@ -15,7 +15,8 @@
 //!
 //! **Encoding.** DELTA_BINARY_PACKED for the varying integer columns (`k`, `flags`, `id`,
 //! `contacts`: consecutive or small, a few bits per value; PLAIN + LZ4 left grains.parquet 33 %
-//! larger), PLAIN for the others: the physical columns are f32 values that neither dictionary
+//! larger; written by [`crate::delta_packed`], polars' encoder without its array path), PLAIN for
+//! the others: the physical columns are f32 values that neither dictionary
 //! nor RLE would shrink, and the run-constant columns (`run`, `sides`, `friction`, `seed`, and
 //! per frame `frame`, `time`, `strain`) are runs of one repeated value that the page compression
 //! reduces to a few bytes (polars' delta encoder costs a few ns a value even on a constant
@@ -41,6 +42,8 @@ use polars_parquet::write::{
     array_to_columns, compress, to_parquet_schema, write_def_levels, CompressedPage, CompressionOptions, Encoding, Page, ParquetType,
     StatisticsOptions, Version, WriteOptions,
 };
+
+use crate::delta_packed;
 
 /// Page compression of `cells.parquet` and `grains.parquet` (see the module docs).
 pub const COMPRESSION: CompressionOptions = CompressionOptions::Lz4Raw;
@@ -120,7 +123,8 @@ impl TableLayout {
 }
 
 /// One data page (format version 1, the optional column's definition levels first: all set).
-/// PLAIN pages are written here; DELTA_BINARY_PACKED ones by polars ([`delta_page`]).
+/// PLAIN pages, and DELTA_BINARY_PACKED ones through [`delta_packed`] (polars' encoder, byte for
+/// byte, without its generic array path).
 fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
     let mut buf = Vec::new();
     write_def_levels(&mut buf, true, None, rows, Version::V1)?;
@@ -148,11 +152,13 @@ fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
         Values::F64(v) => repeat(&mut buf, &v.to_le_bytes()),
         Values::Delta(v) => {
             check(v.len())?;
-            return delta_page(UInt32Chunked::from_slice(PlSmallStr::EMPTY, v), t);
+            delta_packed::encode(v, &mut buf);
+            return Ok(data_page(rows, Encoding::DeltaBinaryPacked, buf, t));
         }
         Values::DeltaU16(v) => {
             check(v.len())?;
-            return delta_page(UInt32Chunked::from_vec(PlSmallStr::EMPTY, v.iter().map(|&x| u32::from(x)).collect()), t);
+            delta_packed::encode(v, &mut buf);
+            return Ok(data_page(rows, Encoding::DeltaBinaryPacked, buf, t));
         }
         Values::Bool(v) => {
             check(v.len())?;
@@ -168,15 +174,20 @@ fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
             }
         }
     }
-    let header = plain_header(rows);
-    Ok(Page::Data(DataPage::new(header, CowBuffer::Owned(buf), Descriptor { primitive_type: t.clone(), max_def_level: 0, max_rep_level: 0 }, rows)))
+    Ok(data_page(rows, Encoding::Plain, buf, t))
 }
 
-/// The header of a PLAIN-encoded V1 data page of `rows` required values, without statistics.
-fn plain_header(rows: usize) -> DataPageHeader {
+/// A V1 data page of `rows` values in `encoding` (the bytes `buf`: definition levels, values).
+fn data_page(rows: usize, encoding: Encoding, buf: Vec<u8>, t: &PrimitiveType) -> Page {
+    let header = page_header(rows, encoding);
+    Page::Data(DataPage::new(header, CowBuffer::Owned(buf), Descriptor { primitive_type: t.clone(), max_def_level: 0, max_rep_level: 0 }, rows))
+}
+
+/// The header of a V1 data page of `rows` values in `encoding`, without statistics.
+fn page_header(rows: usize, encoding: Encoding) -> DataPageHeader {
     DataPageHeader::V1(DataPageHeaderV1 {
         num_values: rows as i32,
-        encoding: Encoding::Plain.into(),
+        encoding: encoding.into(),
         definition_level_encoding: Encoding::Rle.into(),
         repetition_level_encoding: Encoding::Rle.into(),
         statistics: None,
@@ -236,19 +247,9 @@ fn constant_page(rows: usize, one: &[u8], t: &PrimitiveType) -> PolarsResult<Com
     }
     block.push((TAIL as u8) << 4);
     block.extend((total - TAIL..total).map(|i| one[(i - levels) % period]));
-    let header = plain_header(rows);
+    let header = page_header(rows, Encoding::Plain);
     let descriptor = Descriptor { primitive_type: t.clone(), max_def_level: 0, max_rep_level: 0 };
     Ok(CompressedPage::Data(CompressedDataPage::new(header, CowBuffer::Owned(block), Compression::Lz4Raw, total, descriptor, rows)))
-}
-
-/// A DELTA_BINARY_PACKED page through polars' encoder (not public on its own).
-fn delta_page(values: UInt32Chunked, t: &PrimitiveType) -> PolarsResult<Page> {
-    let options = WriteOptions { statistics: StatisticsOptions::empty(), version: Version::V1, compression: COMPRESSION, data_page_size: None };
-    let mut pages = array_to_columns(&values.chunks()[0], ParquetType::PrimitiveType(t.clone()), options, &[Encoding::DeltaBinaryPacked])?;
-    match pages.pop().and_then(|mut p| p.next()) {
-        Some(page) => page,
-        None => polars_bail!(ComputeError: "frame table: no page for column {}", t.field_info.name),
-    }
 }
 
 /// Encode the rows of a DataFrame (single chunk per column; frames.parquet, a row per frame)
