@@ -70,12 +70,12 @@ impl<'a> FrameView<'a> {
             }
         }
         for (name, col) in [("x", &p.x), ("y", &p.y)] {
-            if let Some(row) = col.iter().position(|v| !v.is_finite()) {
+            if let Some(row) = first_non_finite(col) {
                 return Err(Error::NonFinite { frame: f, channel: "/particles", column: name, row });
             }
         }
         for (name, col) in [("x", &c.x), ("y", &c.y), ("nx", &c.nx), ("ny", &c.ny), ("normal_force", &c.normal_force), ("tangential_force", &c.tangential_force)] {
-            if let Some(row) = col.iter().position(|v| !v.is_finite()) {
+            if let Some(row) = first_non_finite(col) {
                 return Err(Error::NonFinite { frame: f, channel: "/contacts", column: name, row });
             }
         }
@@ -178,6 +178,16 @@ impl<'a> FrameView<'a> {
     pub fn centre(&self, g: usize) -> [f64; 2] {
         [self.x[g] as f64, self.y[g] as f64]
     }
+}
+
+/// Row of the first value of `col` that is NaN or infinite. The column is first tested whole
+/// without an early exit, which vectorises (a search for the position does not, and every
+/// value of eight columns is tested per frame); the search runs only on a bad column.
+fn first_non_finite(col: &[f32]) -> Option<usize> {
+    if col.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        return None;
+    }
+    col.iter().position(|v| !v.is_finite())
 }
 
 fn polars_err(table: &'static str) -> impl Fn(PolarsError) -> Error {

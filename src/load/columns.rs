@@ -30,7 +30,7 @@ impl Column<'_> {
                 if body.len() % 4 != 0 {
                     return false;
                 }
-                v.extend(body.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])));
+                extend_f32(v, body);
                 true
             }
             Column::U32(v) => varints(body, v, |x| x as u32),
@@ -39,13 +39,52 @@ impl Column<'_> {
     }
 }
 
+/// Append the little-endian `f32`s of `body` (a multiple of 4 bytes long).
+///
+/// On a little-endian target the bytes are the values' memory image, so they are copied in one
+/// `memcpy` instead of value by value.
+fn extend_f32(v: &mut Vec<f32>, body: &[u8]) {
+    let n = body.len() / 4;
+    #[cfg(target_endian = "little")]
+    {
+        let start = v.len();
+        v.reserve(n);
+        // SAFETY: `reserve` made room for `n` more values after `start`; the `4 n` bytes copied
+        // there initialise exactly those values (any bit pattern is a valid f32, and the
+        // target's f32 layout is little-endian like the protobuf encoding); the source is a
+        // separate borrowed slice, so the regions do not overlap.
+        unsafe {
+            std::ptr::copy_nonoverlapping(body.as_ptr(), v.as_mut_ptr().add(start).cast::<u8>(), body.len());
+            v.set_len(start + n);
+        }
+    }
+    #[cfg(not(target_endian = "little"))]
+    v.extend(body.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])));
+}
+
 /// Append the varints of `body` (at most 5 bytes each: a uint32 or bool as protobuf writes it),
 /// converted by `f` as prost converts the u64 it reads; on anything else, append nothing.
+///
+/// Varints of one and two bytes (every grain index below 16384, every bool) are read without
+/// the general loop; `body.len()` values are reserved up front, an upper bound on the count.
 fn varints<T>(body: &[u8], v: &mut Vec<T>, f: impl Fn(u64) -> T) -> bool {
     let start = v.len();
-    v.reserve(body.len() / 2);
+    v.reserve(body.len());
     let mut i = 0;
     while i < body.len() {
+        let b0 = body[i];
+        if b0 < 0x80 {
+            v.push(f(u64::from(b0)));
+            i += 1;
+            continue;
+        }
+        if let Some(&b1) = body.get(i + 1) {
+            if b1 < 0x80 {
+                v.push(f(u64::from(b0 & 0x7f) | u64::from(b1) << 7));
+                i += 2;
+                continue;
+            }
+        }
         let mut x = 0u64;
         let mut shift = 0;
         loop {
