@@ -33,7 +33,7 @@
 //! which tends to the bulk value 2z/(z − 2) as the boundary terms L/N ∼ N^(−1/2) and C/N vanish.
 //! [`KRelation`] holds both sides.
 
-use crate::network::{Network, CORNER};
+use crate::network::Network;
 
 /// Cell flag: the boundary walk passes a grain twice or the polygon intersects itself.
 pub const NON_SIMPLE: u16 = 1;
@@ -194,19 +194,15 @@ impl Faces {
     /// Both sides of the ⟨k⟩ relation (module docs) over the kept grains `active`.
     pub fn k_relation(&self, net: &Network, active: &[bool]) -> KRelation {
         let n = net.n;
-        let grain_grain = |e: usize| !net.is_wall(net.from[e]) && !net.is_wall(net.to[e]) && net.contact[e] != CORNER;
         let mut e_gg = 0usize;
         let mut boundary = 0usize;
-        for e in 0..net.half_edges() {
-            if !grain_grain(e) {
+        // grain–grain half-edges: both ends below n (corner edges join walls)
+        for ((&u, &w), &face) in net.from.iter().zip(&net.to).zip(&self.face_of) {
+            if u as usize >= n || w as usize >= n {
                 continue;
             }
-            if net.from[e] < net.to[e] {
-                e_gg += 1;
-            }
-            if self.kind[self.face_of[e] as usize] != FaceKind::Interior {
-                boundary += 1;
-            }
+            e_gg += usize::from(u < w);
+            boundary += usize::from(self.kind[face as usize] != FaceKind::Interior);
         }
         let grains = active.iter().filter(|&&a| a).count();
         // components of the grain–grain graph that hold a kept grain (edges join kept grains only)

@@ -15,7 +15,7 @@ use crate::network::Network;
 use crate::orientation::orientation;
 use crate::quadrons::quadrons;
 use crate::rattlers::find_rattlers;
-use crate::stress::{grain_moments, principal, stress_identity_with, sym_over, CellWeight};
+use crate::stress::{contact_sums, principal, sym_over, CellWeight};
 use crate::Result;
 
 pub use crate::frame_columns::*;
@@ -36,7 +36,8 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     times.quadrons += t.lap();
 
     // grain stresses
-    let m = grain_moments(&v, &rat.active_contact);
+    let sums = contact_sums(&v, &rat.active_contact);
+    let m = &sums.moments;
     let mut gsig = vec![[f64::NAN; 3]; n];
     let mut sum_m = [0.0f64; 4];
     let mut sum_ap = 0.0;
@@ -140,7 +141,7 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     // frame row
     let euler = faces.euler(&net);
     let kr = faces.k_relation(&net, &rat.active_grain);
-    let ident = stress_identity_with(&v, &m, &rat.active_grain, &rat.active_contact);
+    let ident = sums.identity(&v, &rat.active_grain);
     let active = n - rat.rattlers;
     let (mut gg, mut gw) = (0u32, 0u32);
     for k in 0..v.m() {

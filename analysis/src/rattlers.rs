@@ -9,7 +9,7 @@
 //!
 //! **Wall contacts count** towards a grain's contacts and walls are never dropped: a grain held
 //! between one neighbour and a wall carries load, and dropping it would break the boundary stress
-//! identity of [`crate::stress::boundary_stress`].
+//! identity of [`crate::stress::stress_identity`].
 //!
 //! The peeling is a work-list over a CSR incidence list, O(n + m).
 

@@ -41,9 +41,26 @@ pub enum CellWeight {
     Grain,
 }
 
-/// Unnormalised grain moments M_p = −Σ l ⊗ f (compression positive) [N·m], full tensors.
-pub fn grain_moments(v: &FrameView, active_contact: &[bool]) -> Vec<Tensor> {
+/// The per-contact sums of a frame, from one pass over the kept contacts: the unnormalised grain
+/// moments M_p = −Σ l ⊗ f (compression positive) [N·m], full tensors, and the two contact sums
+/// of the boundary identity (net force per grain, Σ_wall P ⊗ F_wall). One pass computes each
+/// contact's force once (three passes did it three times); every sum still takes its terms in
+/// contact order, so the values are those of separate passes, bit for bit.
+#[derive(Clone, Debug, Default)]
+pub struct ContactSums {
+    /// M_p per grain [N·m].
+    pub moments: Vec<Tensor>,
+    /// Net contact force on each grain [N].
+    pub fnet: Vec<[f64; 2]>,
+    /// B = Σ_wall P ⊗ F_wall, F_wall = force by the grain on the wall [N·m].
+    pub boundary: Tensor,
+}
+
+/// [`ContactSums`] over the kept contacts (`active_contact`).
+pub fn contact_sums(v: &FrameView, active_contact: &[bool]) -> ContactSums {
     let mut m = vec![[0.0; 4]; v.n];
+    let mut fnet = vec![[0.0f64; 2]; v.n];
+    let mut b = [0.0; 4];
     for k in 0..v.m() {
         if !active_contact[k] {
             continue;
@@ -58,6 +75,8 @@ pub fn grain_moments(v: &FrameView, active_contact: &[bool]) -> Vec<Tensor> {
         mi[1] += l[0] * f[1];
         mi[2] += l[1] * f[0];
         mi[3] += l[1] * f[1];
+        fnet[i][0] -= f[0];
+        fnet[i][1] -= f[1];
         let j = v.cj[k] as usize;
         if j < v.n {
             let c = v.centre(j);
@@ -67,9 +86,16 @@ pub fn grain_moments(v: &FrameView, active_contact: &[bool]) -> Vec<Tensor> {
             mj[1] -= l[0] * f[1];
             mj[2] -= l[1] * f[0];
             mj[3] -= l[1] * f[1];
+            fnet[j][0] += f[0];
+            fnet[j][1] += f[1];
+        } else {
+            b[0] += p[0] * f[0];
+            b[1] += p[0] * f[1];
+            b[2] += p[1] * f[0];
+            b[3] += p[1] * f[1];
         }
     }
-    m
+    ContactSums { moments: m, fnet, boundary: b }
 }
 
 /// Symmetric stress (xx, xy, yy) of a moment divided by an area.
@@ -120,21 +146,6 @@ pub fn wrap_deg(a: f64) -> f64 {
     x
 }
 
-/// Σ_wall P ⊗ F_wall over kept wall contacts (F_wall = force by the grain on the wall) [N·m].
-pub fn boundary_stress(v: &FrameView, active_contact: &[bool]) -> Tensor {
-    let mut b = [0.0; 4];
-    for k in 0..v.m() {
-        if active_contact[k] && v.is_wall_contact(k) {
-            let (p, f) = (v.point(k), v.force(k));
-            b[0] += p[0] * f[0];
-            b[1] += p[0] * f[1];
-            b[2] += p[1] * f[0];
-            b[3] += p[1] * f[1];
-        }
-    }
-    b
-}
-
 /// All terms of the boundary identity Σ_p M_p = B + Σ_p r_p ⊗ F_net,p [N·m].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StressIdentity {
@@ -156,44 +167,33 @@ impl StressIdentity {
 
 /// Evaluate the boundary identity for a frame (used by the recorded-run end-to-end test).
 pub fn stress_identity(v: &FrameView, active_grain: &[bool], active_contact: &[bool]) -> StressIdentity {
-    stress_identity_with(v, &grain_moments(v, active_contact), active_grain, active_contact)
+    contact_sums(v, active_contact).identity(v, active_grain)
 }
 
-/// [`stress_identity`] with the grain moments already computed.
-pub fn stress_identity_with(v: &FrameView, m: &[Tensor], active_grain: &[bool], active_contact: &[bool]) -> StressIdentity {
-    let mut grains = [0.0; 4];
-    for g in 0..v.n {
-        if active_grain[g] {
-            for a in 0..4 {
-                grains[a] += m[g][a];
+impl ContactSums {
+    /// The boundary identity over the kept grains `active_grain`.
+    pub fn identity(&self, v: &FrameView, active_grain: &[bool]) -> StressIdentity {
+        let mut grains = [0.0; 4];
+        for g in 0..v.n {
+            if active_grain[g] {
+                for a in 0..4 {
+                    grains[a] += self.moments[g][a];
+                }
             }
         }
-    }
-    let mut fnet = vec![[0.0f64; 2]; v.n];
-    for k in 0..v.m() {
-        if active_contact[k] {
-            let f = v.force(k);
-            let i = v.ci[k] as usize;
-            fnet[i][0] -= f[0];
-            fnet[i][1] -= f[1];
-            let j = v.cj[k] as usize;
-            if j < v.n {
-                fnet[j][0] += f[0];
-                fnet[j][1] += f[1];
+        let mut imbalance = [0.0; 4];
+        for g in 0..v.n {
+            if active_grain[g] {
+                let r = v.centre(g);
+                let f = self.fnet[g];
+                imbalance[0] += r[0] * f[0];
+                imbalance[1] += r[0] * f[1];
+                imbalance[2] += r[1] * f[0];
+                imbalance[3] += r[1] * f[1];
             }
         }
+        StressIdentity { grains, boundary: self.boundary, imbalance }
     }
-    let mut imbalance = [0.0; 4];
-    for g in 0..v.n {
-        if active_grain[g] {
-            let r = v.centre(g);
-            imbalance[0] += r[0] * fnet[g][0];
-            imbalance[1] += r[0] * fnet[g][1];
-            imbalance[2] += r[1] * fnet[g][0];
-            imbalance[3] += r[1] * fnet[g][1];
-        }
-    }
-    StressIdentity { grains, boundary: boundary_stress(v, active_contact), imbalance }
 }
 
 /// [`stress_identity`] of a recorded frame after rattler removal with `opts` — the entry point
