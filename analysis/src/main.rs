@@ -6,6 +6,9 @@ use quadron_analysis::commands;
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    if matches!(cli.command, Command::Analyze(_) | Command::Bench(_)) {
+        quadron_analysis::heap::keep_freed_memory();
+    }
     let r = match &cli.command {
         Command::Analyze(a) => commands::analyze::run(a),
         Command::Info(a) => commands::info::run(a),
