@@ -108,6 +108,8 @@ impl Faces {
         let mut flags = Vec::with_capacity(h / 3 + 8);
         let mut mean = Vec::with_capacity(h / 3 + 8);
         let mut simple = SimplicityScratch::new(net.vertices());
+        // half-edges are stored vertex by vertex, grains first: those from a wall come last
+        let wall_edges = net.off[net.n] as usize;
         off.push(0u32);
         for start in 0..h {
             if face_of[start] != u32::MAX {
@@ -121,20 +123,23 @@ impl Faces {
             let mut a2 = 0.0;
             let (mut sx, mut sy) = (0.0, 0.0);
             let (x0, y0) = (net.px[start], net.py[start]);
+            // the point of e, carried over from the previous step (each point is loaded once)
+            let (mut xe, mut ye) = (x0, y0);
             loop {
                 face_of[e] = w;
                 he.push(e as u32);
-                if net.is_wall(net.from[e]) {
+                if e >= wall_edges {
                     walls += 1;
                 } else {
                     grains += 1;
                 }
                 let nx = net.next_in_face(e);
-                sx += net.px[e];
-                sy += net.py[e];
+                let (xn, yn) = (net.px[nx], net.py[nx]);
+                sx += xe;
+                sy += ye;
                 // shoelace relative to the first point (better conditioning)
-                a2 += (net.px[e] - x0) * (net.py[nx] - y0) - (net.px[nx] - x0) * (net.py[e] - y0);
-                e = nx;
+                a2 += (xe - x0) * (yn - y0) - (xn - x0) * (ye - y0);
+                (e, xe, ye) = (nx, xn, yn);
                 if e == start {
                     break;
                 }

@@ -124,19 +124,22 @@ pub fn quadrons(
         cy[w] = y;
         let base = faces.off[w] as usize;
         let k = walk.len();
-        let mut ep = walk[k - 1] as usize;
-        for i in 0..k {
-            let e = walk[i] as usize;
+        // the point of the previous half-edge, carried over (each point is loaded once)
+        let ep = walk[k - 1] as usize;
+        let (mut xp, mut yp) = (net.px[ep], net.py[ep]);
+        for (i, &e) in walk.iter().enumerate() {
+            let e = e as usize;
             let g = net.from[e] as usize;
-            let (dx, dy) = (net.px[e] - net.px[ep], net.py[e] - net.py[ep]);
+            let (xe, ye) = (net.px[e], net.py[e]);
+            let (dx, dy) = (xe - xp, ye - yp);
             if g >= n {
-                wall_area += 0.5 * (dx * (y - net.py[ep]) - dy * (x - net.px[ep]));
+                wall_area += 0.5 * (dx * (y - yp) - dy * (x - xp));
             } else {
                 let a = 0.5 * (dx * (y - gy[g]) - dy * (x - gx[g]));
                 a_pc[base + i] = a;
                 a_p[g] += a;
             }
-            ep = e;
+            (xp, yp) = (xe, ye);
         }
     }
     Quadrons { cx, cy, a_pc, a_p, touches_outer, wall_area, gx, gy }
