@@ -316,7 +316,9 @@ impl SimplicityScratch {
     }
 }
 
-/// True if segments ab and cd intersect (touching counts).
+/// True if segments ab and cd intersect (touching counts). Inlined into the simplicity test,
+/// whose inner loop calls it for every pair of non-adjacent sides of a cell.
+#[inline]
 pub fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
     let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
     let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));

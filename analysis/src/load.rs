@@ -107,11 +107,11 @@ impl<'a> FrameView<'a> {
             if is_wall(i) {
                 return Err(Error::WallAsI { frame: f, contact: k });
             }
-            let a = index(i).ok_or(Error::UnknownGrain { frame: f, contact: k, id: i })?;
+            let a = index(i).ok_or_else(|| Error::UnknownGrain { frame: f, contact: k, id: i })?;
             let b = if is_wall(j) {
                 (n + (j - WALL_BOTTOM) as usize) as u32
             } else {
-                index(j).ok_or(Error::UnknownGrain { frame: f, contact: k, id: j })?
+                index(j).ok_or_else(|| Error::UnknownGrain { frame: f, contact: k, id: j })?
             };
             if a == b {
                 return Err(Error::SelfContact { frame: f, contact: k, id: i });
