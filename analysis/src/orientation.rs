@@ -23,14 +23,31 @@ pub struct Orientation {
 /// Orientation of a cell with major-axis angle `theta_c_deg` and principal stress `s`.
 pub fn orientation(theta_c_deg: f64, s: &Principal) -> Orientation {
     let d = wrap_deg(theta_c_deg - s.theta_deg);
-    let tau = (s.s1 - s.s2) * (2.0 * d.to_radians()).sin() / (2.0 * (s.s1 + s.s2));
+    let tau = (s.s1 - s.s2) * sin_or_nan(2.0 * d.to_radians()) / (2.0 * (s.s1 + s.s2));
     Orientation { dtheta_deg: d, tau, tau_over_p: tau / s.p }
+}
+
+/// `x.sin()`, without the libm call for NaN (Δθ of a cell without an ellipse, half of all
+/// cells), for which libm returns the operand itself (`x / x`), bit for bit.
+#[inline]
+fn sin_or_nan(x: f64) -> f64 {
+    if x.is_nan() { x } else { x.sin() }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::stress::principal;
+
+    #[test]
+    fn nan_sine_is_the_operand_as_in_libm() {
+        // the quiet NaNs arithmetic produces: the default one, its negation, other payloads
+        for bits in [0x7ff8_0000_0000_0000u64, 0xfff8_0000_0000_0000, 0x7ff8_0000_dead_beef, 0xfffc_0000_0000_0001] {
+            let x = f64::from_bits(bits);
+            assert_eq!(sin_or_nan(x).to_bits(), x.sin().to_bits(), "{bits:x}");
+        }
+        assert_eq!(sin_or_nan(0.3).to_bits(), 0.3f64.sin().to_bits());
+    }
 
     #[test]
     fn aligned_and_45_degrees() {

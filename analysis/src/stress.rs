@@ -135,9 +135,11 @@ pub fn principal(s: [f64; 3]) -> Principal {
 ///
 /// `a % 180` is a libm `fmod` call (tens of ns, three per cell); for |a| < 180° — every angle
 /// this crate wraps except differences of two wrapped angles near ±180° — it returns `a`
-/// itself (fmod is exact and keeps the sign, −0 included), so it is skipped there.
+/// itself (fmod is exact and keeps the sign, −0 included), so it is skipped there. It is
+/// skipped for NaN too (Δθ of every cell without an ellipse, half of them): fmod returns the
+/// NaN operand itself (`(x·y)/(x·y)`), bit for bit.
 pub fn wrap_deg(a: f64) -> f64 {
-    let mut x = if a.abs() < 180.0 { a } else { a % 180.0 };
+    let mut x = if !(a.abs() >= 180.0) { a } else { a % 180.0 };
     if x <= -90.0 {
         x += 180.0;
     } else if x > 90.0 {
@@ -247,6 +249,26 @@ mod tests {
                 x -= 180.0;
             }
             prop_assert_eq!(wrap_deg(a).to_bits(), x.to_bits());
+        }
+
+        #[test]
+        fn wrap_keeps_nan_bits_as_fmod_does(payload in 1u64..(1 << 51), negative in any::<bool>(), quiet in any::<bool>()) {
+            // every NaN: quiet or signalling payload, either sign
+            let bits = (u64::from(negative) << 63) | (0x7ff << 52) | (u64::from(quiet) << 51) | payload;
+            let a = f64::from_bits(bits);
+            let mut x = a % 180.0;
+            if x <= -90.0 {
+                x += 180.0;
+            } else if x > 90.0 {
+                x -= 180.0;
+            }
+            if quiet {
+                prop_assert_eq!(wrap_deg(a).to_bits(), x.to_bits());
+            } else {
+                // fmod quiets a signalling NaN; wrap_deg returns it as it is (no such NaN is
+                // ever computed: arithmetic results are quiet)
+                prop_assert!(wrap_deg(a).is_nan() && x.is_nan());
+            }
         }
 
         #[test]
