@@ -33,7 +33,7 @@
 //! which tends to the bulk value 2z/(z − 2) as the boundary terms L/N ∼ N^(−1/2) and C/N vanish.
 //! [`KRelation`] holds both sides.
 
-use crate::network::{Network, CORNER};
+use crate::network::Network;
 
 /// Cell flag: the boundary walk passes a grain twice or the polygon intersects itself.
 pub const NON_SIMPLE: u16 = 1;
@@ -108,6 +108,8 @@ impl Faces {
         let mut flags = Vec::with_capacity(h / 3 + 8);
         let mut mean = Vec::with_capacity(h / 3 + 8);
         let mut simple = SimplicityScratch::new(net.vertices());
+        // half-edges are stored vertex by vertex, grains first: those from a wall come last
+        let wall_edges = net.off[net.n] as usize;
         off.push(0u32);
         for start in 0..h {
             if face_of[start] != u32::MAX {
@@ -121,20 +123,23 @@ impl Faces {
             let mut a2 = 0.0;
             let (mut sx, mut sy) = (0.0, 0.0);
             let (x0, y0) = (net.px[start], net.py[start]);
+            // the point of e, carried over from the previous step (each point is loaded once)
+            let (mut xe, mut ye) = (x0, y0);
             loop {
                 face_of[e] = w;
                 he.push(e as u32);
-                if net.is_wall(net.from[e]) {
+                if e >= wall_edges {
                     walls += 1;
                 } else {
                     grains += 1;
                 }
                 let nx = net.next_in_face(e);
-                sx += net.px[e];
-                sy += net.py[e];
+                let (xn, yn) = (net.px[nx], net.py[nx]);
+                sx += xe;
+                sy += ye;
                 // shoelace relative to the first point (better conditioning)
-                a2 += (net.px[e] - x0) * (net.py[nx] - y0) - (net.px[nx] - x0) * (net.py[e] - y0);
-                e = nx;
+                a2 += (xe - x0) * (yn - y0) - (xn - x0) * (ye - y0);
+                (e, xe, ye) = (nx, xn, yn);
                 if e == start {
                     break;
                 }
@@ -194,19 +199,15 @@ impl Faces {
     /// Both sides of the ⟨k⟩ relation (module docs) over the kept grains `active`.
     pub fn k_relation(&self, net: &Network, active: &[bool]) -> KRelation {
         let n = net.n;
-        let grain_grain = |e: usize| !net.is_wall(net.from[e]) && !net.is_wall(net.to[e]) && net.contact[e] != CORNER;
         let mut e_gg = 0usize;
         let mut boundary = 0usize;
-        for e in 0..net.half_edges() {
-            if !grain_grain(e) {
+        // grain–grain half-edges: both ends below n (corner edges join walls)
+        for ((&u, &w), &face) in net.from.iter().zip(&net.to).zip(&self.face_of) {
+            if u as usize >= n || w as usize >= n {
                 continue;
             }
-            if net.from[e] < net.to[e] {
-                e_gg += 1;
-            }
-            if self.kind[self.face_of[e] as usize] != FaceKind::Interior {
-                boundary += 1;
-            }
+            e_gg += usize::from(u < w);
+            boundary += usize::from(self.kind[face as usize] != FaceKind::Interior);
         }
         let grains = active.iter().filter(|&&a| a).count();
         // components of the grain–grain graph that hold a kept grain (edges join kept grains only)
@@ -315,7 +316,9 @@ impl SimplicityScratch {
     }
 }
 
-/// True if segments ab and cd intersect (touching counts).
+/// True if segments ab and cd intersect (touching counts). Inlined into the simplicity test,
+/// whose inner loop calls it for every pair of non-adjacent sides of a cell.
+#[inline]
 pub fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
     let o = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
     let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));

@@ -25,6 +25,7 @@
 
 pub mod error;
 pub mod cpu_clock;
+pub mod heap;
 pub mod load;
 pub mod rattlers;
 pub mod union_find;
@@ -36,6 +37,7 @@ pub mod ellipse;
 pub mod orientation;
 pub mod frame_columns;
 pub mod frame_analysis;
+pub mod delta_packed;
 pub mod table_pages;
 pub mod tables;
 pub mod summary;
