@@ -39,7 +39,12 @@ pub const PAIR_BLOCK: usize = 256;
 /// block changes from step to step, and a large part of the grain and pair data moves between
 /// the cores' caches at every step. The blocks inside a span are processed in order, and every
 /// block keeps its own partial results, so the reductions (and the results) do not depend on
-/// the span.
+/// the span. Measured on an idle machine (session 4, `examples/fingerprint`, N = 6, 2000 steps,
+/// 2 threads, four interleaved runs each): 7.46–7.75e6 particle-steps/s with spans against
+/// 7.43–7.78e6 with blocks handed out one at a time, and 7.42–7.63e6 with spans cut by the
+/// last step's contact count instead of by length: no difference (the two cores share the L3
+/// cache, and the step is bound by arithmetic more than by moving data). The spans stay because
+/// they cost nothing and keep each thread on the same grains.
 fn span_blocks(blocks: usize, threads: usize) -> usize {
     blocks.div_ceil(threads.max(1)).max(1)
 }
