@@ -27,7 +27,7 @@ impl Column<'_> {
     fn extend(self, body: &[u8]) -> bool {
         match self {
             Column::F32(v) => {
-                if body.len() % 4 != 0 {
+                if !body.len().is_multiple_of(4) {
                     return false;
                 }
                 extend_f32(v, body);

@@ -422,6 +422,7 @@ mod tests {
 
     /// The overlap polygon of two regular polygons as the whole-polygon clipping builds it: A
     /// (owner A) clipped by the edge lines of B (owner B), labels kept.
+    #[allow(clippy::too_many_arguments)]
     fn overlap_polygon(na: u32, nb: u32, ra: f64, rb: f64, d: f64, phi: f64, ta: f64, tb: f64) -> ClipPoly {
         use crate::geometry::UnitPolygon;
         let va = UnitPolygon::new(na).vertices([0.003, -0.001], ra, ta);

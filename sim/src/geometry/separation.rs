@@ -52,7 +52,7 @@ fn edge_gap(p: &PolygonRef<'_>, k: usize, q: &PolygonRef<'_>, dc: [f64; 2]) -> O
     let m = [c * u[0] - s * u[1], s * u[0] + c * u[1]];
     let reach = p.r * p.unit.apothem() + support(q, [-m[0], -m[1]]);
     let along = dc[0] * m[0] + dc[1] * m[1];
-    (reach <= along).then(|| along - reach)
+    (reach <= along).then_some(along - reach)
 }
 
 /// `true` if the facing edge of `a` or of `b` ([`Facing::edge`]) separates them (module

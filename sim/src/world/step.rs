@@ -106,14 +106,16 @@ impl World {
         let g = &mut self.grains;
         let refp = &self.nl.ref_pos;
         let radius = &g.radius;
-        type DriftBlock<'a> = (
+        // the columns of a block of grains (P = &mut BlockPartial) or of a span of blocks
+        // (P = &mut [BlockPartial])
+        type Drift<'a, P> = (
             (
                 ((&'a mut [[f64; 4]], &'a mut [f64]), &'a mut [[f64; 3]]),
                 &'a [[f64; 3]],
             ),
-            ((&'a [[f64; 2]], &'a mut BlockPartial), (&'a mut [f64], &'a [f64])),
+            ((&'a [[f64; 2]], P), (&'a mut [f64], &'a [f64])),
         );
-        let work = |((((pos, th), vel), acc), ((rp, part), (travel, rad))): DriftBlock<'_>| {
+        let work = |((((pos, th), vel), acc), ((rp, part), (travel, rad))): Drift<'_, &mut BlockPartial>| {
             let mut md: f64 = 0.0;
             let mut bad = false;
             for k in 0..pos.len() {
@@ -164,8 +166,7 @@ impl World {
         let b = GRAIN_BLOCK;
         // one contiguous span of blocks per thread (see [`span_blocks`])
         let span = span_blocks(parts.len(), self.threads);
-        let run = |(((pos, th), vel), acc): (((&mut [[f64; 4]], &mut [f64]), &mut [[f64; 3]]), &[[f64; 3]]),
-                   ((rp, part), (travel, rad)): ((&[[f64; 2]], &mut [BlockPartial]), (&mut [f64], &[f64]))| {
+        let run = |((((pos, th), vel), acc), ((rp, part), (travel, rad))): Drift<'_, &mut [BlockPartial]>| {
             pos.chunks_mut(b)
                 .zip(th.chunks_mut(b))
                 .zip(vel.chunks_mut(b))
@@ -186,12 +187,12 @@ impl World {
                             .zip(parts.par_chunks_mut(span))
                             .zip(travel.par_chunks_mut(s).zip(radius.par_chunks(s))),
                     )
-                    .for_each(|(a, b)| run(a, b))
+                    .for_each(run)
             }),
-            None => run(
+            None => run((
                 (((&mut g.pos[..], &mut g.theta[..]), &mut g.vel[..]), &g.acc[..]),
                 ((&refp[..], &mut parts[..]), (&mut travel[..], &radius[..])),
-            ),
+            )),
         }
         let mut md: f64 = 0.0;
         let mut bad = false;
