@@ -42,8 +42,8 @@ pub const PAIR_BLOCK: usize = 256;
 /// the span. Measured on an idle machine (session 4, `examples/fingerprint`, N = 6, 2000 steps,
 /// 2 threads, four interleaved runs each): 7.46–7.75e6 particle-steps/s with spans against
 /// 7.43–7.78e6 with blocks handed out one at a time, and 7.42–7.63e6 with spans cut by the
-/// last step's contact count instead of by length: no difference (the two cores share the L3
-/// cache, and the step is bound by arithmetic more than by moving data). The spans stay because
+/// last step's contact count instead of by length: no difference (most likely because the two
+/// cores share the L3 cache and the step is bound by arithmetic more than by moving data). The spans stay because
 /// they cost nothing and keep each thread on the same grains.
 fn span_blocks(blocks: usize, threads: usize) -> usize {
     blocks.div_ceil(threads.max(1)).max(1)
@@ -292,11 +292,9 @@ impl World {
                     let (nw, _) = walls::normal(w);
                     let bit = 1u8 << w;
                     if pos[0] * nw[0] + pos[1] * nw[1] - offsets[w] + r <= 0.0 {
-                        // the slot is read only if it may hold something (see `wall_held`)
+                        // only a slot that may hold something is touched (see `wall_held`)
                         if held[k] & bit != 0 {
-                            if slot.area != 0.0 || slot.a_prev != 0.0 {
-                                *slot = walls::WallSlot::default();
-                            }
+                            *slot = walls::WallSlot::default();
                             held[k] &= !bit;
                         }
                         continue;
