@@ -1,7 +1,7 @@
 //! Progress reporting of a run: the protocol calls an [`Observer`] every few hundred steps;
 //! [`ProgressBar`] draws it with indicatif on stderr (phase, strain, wall pressures, ETA).
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use quadron::model::Phase;
 
@@ -59,6 +59,8 @@ pub struct ProgressBar {
     bar: indicatif::ProgressBar,
     /// Phase whose bar style is set.
     styled: Option<Phase>,
+    /// When the current phase started (wall clock), for the phase's time in its end line.
+    phase_start: Instant,
 }
 
 const PRE_SHEAR_TEMPLATE: &str = "{spinner} [{elapsed_precise}] {msg}";
@@ -75,7 +77,7 @@ impl ProgressBar {
         } else {
             indicatif::ProgressBar::hidden()
         };
-        ProgressBar { bar, styled: None }
+        ProgressBar { bar, styled: None, phase_start: Instant::now() }
     }
 }
 
@@ -103,9 +105,11 @@ impl Observer for ProgressBar {
 
     fn phase_done(&mut self, s: &Snapshot, steps: u64) {
         let [l, r, b, t] = s.pressures;
+        let wall = self.phase_start.elapsed().as_secs_f64();
+        self.phase_start = Instant::now();
         self.bar.suspend(|| {
             eprintln!(
-                "sim: {} done after {steps} steps at t = {:.5} s (ε = {:.4}, P[l r b t] = [{:.4e} {:.4e} {:.4e} {:.4e}] N/m, Ek = {:.3e} J)",
+                "sim: {} done after {steps} steps in {wall:.1} s wall at t = {:.5} s (ε = {:.4}, P[l r b t] = [{:.4e} {:.4e} {:.4e} {:.4e}] N/m, Ek = {:.3e} J)",
                 phase_name(s.phase), s.time, s.strain, l, r, b, t, s.kinetic_energy
             )
         });
