@@ -45,6 +45,9 @@ struct BlockPartial {
     wall_stiffness: [f64; 4],
     wall_contacts: [u32; 4],
     max_overlap: f64,
+    /// Pair blocks: the block's estimated cost in the last step, for splitting the next
+    /// step's pair loop into spans of equal cost (see `step::pair_spans`).
+    cost: u32,
 }
 
 /// `World::wall_held` with every wall's bit set.

@@ -49,6 +49,46 @@ fn span_blocks(blocks: usize, threads: usize) -> usize {
     blocks.div_ceil(threads.max(1)).max(1)
 }
 
+/// Cost of a pair in contact relative to one that is apart, in [`pair_spans`]: a contact's
+/// clipping and force law take ~120 ns on hexagons, a pair found apart by its certificate, its
+/// circumcircles or a separating axis a few to ~20 ns.
+const PAIR_COST_CONTACT: u32 = 8;
+
+/// The pair list, its results and its block partials cut into one span of whole blocks per
+/// thread, of about equal cost by the last step's block costs (contacts and pairs), so that the
+/// threads finish the pair loop together and each keeps the pairs of its part of the grains
+/// (see [`span_blocks`]). At the first step, when no cost is known, all blocks count the same.
+fn pair_spans<'a>(
+    pairs: &'a mut [super::neighbors::PairSlot],
+    results: &'a mut [[f64; 4]],
+    parts: &'a mut [BlockPartial],
+    threads: usize,
+) -> Vec<(&'a mut [super::neighbors::PairSlot], &'a mut [[f64; 4]], &'a mut [BlockPartial])> {
+    let t = threads.max(1);
+    let cost = |p: &BlockPartial| p.cost.max(1) as u64;
+    let total: u64 = parts.iter().map(cost).sum();
+    let mut out = Vec::with_capacity(t);
+    let (mut pairs, mut results, mut parts) = (pairs, results, parts);
+    let mut done: u64 = 0;
+    for k in 1..t {
+        // the blocks whose middle comes before k/t of the total cost
+        let goal = total * k as u64 / t as u64;
+        let mut n = 0;
+        while n < parts.len() && 2 * done + cost(&parts[n]) <= 2 * goal {
+            done += cost(&parts[n]);
+            n += 1;
+        }
+        let cut = (n * PAIR_BLOCK).min(pairs.len());
+        let (p0, p1) = std::mem::take(&mut pairs).split_at_mut(cut);
+        let (r0, r1) = std::mem::take(&mut results).split_at_mut(cut);
+        let (b0, b1) = std::mem::take(&mut parts).split_at_mut(n);
+        out.push((p0, r0, b0));
+        (pairs, results, parts) = (p1, r1, b1);
+    }
+    out.push((pairs, results, parts));
+    out
+}
+
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
@@ -218,10 +258,13 @@ impl World {
             SCRATCH.with(|s| {
                 let s = &mut *s.borrow_mut();
                 let mut mx: f64 = 0.0;
+                let mut active = 0;
                 for (slot, out) in block.iter_mut().zip(res.iter_mut()) {
                     mx = mx.max(compute_pair_certified(slot, out, grains, travel, &params, dt, s));
+                    active += slot.active as u32;
                 }
                 part.max_overlap = mx;
+                part.cost = PAIR_COST_CONTACT * active + block.len() as u32;
             })
         };
         let pairs = &mut self.nl.pairs;
@@ -231,15 +274,11 @@ impl World {
         let pair_run = |(block, res): (&mut [super::neighbors::PairSlot], &mut [[f64; 4]]), part: &mut [BlockPartial]| {
             block.chunks_mut(pb).zip(res.chunks_mut(pb)).zip(part.iter_mut()).for_each(pair_work)
         };
-        let span = span_blocks(pparts.len(), self.threads);
         match &self.pool {
-            Some(pool) => pool.install(|| {
-                pairs
-                    .par_chunks_mut(span * pb)
-                    .zip(results.par_chunks_mut(span * pb))
-                    .zip(pparts.par_chunks_mut(span))
-                    .for_each(|(a, p)| pair_run(a, p))
-            }),
+            Some(pool) => {
+                let spans = pair_spans(pairs, results, pparts, self.threads);
+                pool.install(|| spans.into_par_iter().for_each(|(a, r, p)| pair_run((a, r), p)))
+            }
             None => pair_run((&mut pairs[..], &mut results[..]), &mut pparts[..]),
         }
         // 5. gather, walls, gravity, second half kick
@@ -425,6 +464,29 @@ mod tests {
             }
         }
         (w, touching, cleared)
+    }
+
+    #[test]
+    fn pair_spans_cut_the_list_in_order_by_cost() {
+        let n_blocks = 10;
+        let mut pairs = vec![super::super::neighbors::PairSlot::default(); n_blocks * PAIR_BLOCK - 17];
+        let mut results = vec![[0.0; 4]; pairs.len()];
+        let mut parts = vec![BlockPartial::default(); n_blocks];
+        // the first three blocks are expensive: 60 of 67 cost units
+        for (k, p) in parts.iter_mut().enumerate() {
+            p.cost = if k < 3 { 20 } else { 1 };
+        }
+        let len = pairs.len();
+        for (threads, cuts) in [(1, vec![n_blocks]), (2, vec![2, n_blocks - 2]), (3, vec![1, 1, n_blocks - 2])] {
+            let spans = pair_spans(&mut pairs, &mut results, &mut parts, threads);
+            assert_eq!(spans.iter().map(|s| s.2.len()).collect::<Vec<_>>(), cuts, "{threads} threads");
+            assert_eq!(spans.iter().map(|s| s.0.len()).sum::<usize>(), len);
+            for (p, r, b) in &spans {
+                assert_eq!(p.len(), r.len());
+                // whole blocks, but for the list's last, short one
+                assert_eq!(p.len().div_ceil(PAIR_BLOCK), b.len());
+            }
+        }
     }
 
     #[test]
