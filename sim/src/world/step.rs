@@ -43,8 +43,11 @@ pub const PAIR_BLOCK: usize = 256;
 /// 2 threads, four interleaved runs each): 7.46–7.75e6 particle-steps/s with spans against
 /// 7.43–7.78e6 with blocks handed out one at a time, and 7.42–7.63e6 with spans cut by the
 /// last step's contact count instead of by length: no difference (most likely because the two
-/// cores share the L3 cache and the step is bound by arithmetic more than by moving data). The spans stay because
-/// they cost nothing and keep each thread on the same grains.
+/// cores share the L3 cache and the step is bound by arithmetic more than by moving data). The
+/// spans stay because they cost nothing and keep each thread on the same grains. The pair loop
+/// is cut by cost instead ([`pair_spans`]): for N = 64, whose contacts cost more and vary
+/// more, that gave 5.61–5.78e6 against 5.11–5.53e6 in four alternating pairs of runs
+/// (session 5, 2 threads).
 fn span_blocks(blocks: usize, threads: usize) -> usize {
     blocks.div_ceil(threads.max(1)).max(1)
 }
