@@ -110,6 +110,16 @@ pub const SMALL_POLYGON: usize = 8;
 /// support); for larger N the vertex nearest d̂ is found by a climb from the guess of
 /// [`coarse_atan2`].
 pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> Facing {
+    select_chain_hinted(p, dir, d, r_other, None)
+}
+
+/// [`select_chain`] starting its search for the vertex nearest d̂ at `hint` (e.g. that
+/// vertex at the previous step, see [`NearestHints`]) instead of at a guess from the angle (N >
+/// [`SMALL_POLYGON`]) or a scan of all N vertices (N ≤ [`SMALL_POLYGON`]). u_k·d̂ is unimodal
+/// in k on a regular polygon, so the climb ends at the same vertex from any start (only an
+/// exact tie of two vertices, a set of measure zero, could end it at the other one); with a
+/// hint from the last step it takes one or two comparisons. A hint ≥ N is ignored.
+pub fn select_chain_hinted(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64, hint: Option<usize>) -> Facing {
     let dirs = &p.unit.dirs;
     let n = dirs.len();
     let full = Facing {
@@ -140,16 +150,41 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
             km
         }
     };
-    if n <= SMALL_POLYGON {
-        let mut k0 = 0;
-        let mut best = dot(0);
-        for k in 1..n {
-            let v = dot(k);
-            if v > best {
-                best = v;
-                k0 = k;
+    // climb from k0 to the maximum of u_k·d̂ (unimodal in k on a regular polygon)
+    let climb = |mut k0: usize| {
+        let mut best = dot(k0);
+        loop {
+            let start = k0;
+            for k in [prev(start), next(start)] {
+                let v = dot(k);
+                if v > best {
+                    best = v;
+                    k0 = k;
+                }
+            }
+            if k0 == start {
+                break;
             }
         }
+        (k0, best)
+    };
+    let hint = hint.filter(|&h| h < n);
+    if n <= SMALL_POLYGON {
+        let (k0, best) = match hint {
+            Some(h) => climb(h),
+            None => {
+                let mut k0 = 0;
+                let mut best = dot(0);
+                for k in 1..n {
+                    let v = dot(k);
+                    if v > best {
+                        best = v;
+                        k0 = k;
+                    }
+                }
+                (k0, best)
+            }
+        };
         return Facing {
             chain: Chain::Full,
             support: rs * best,
@@ -169,31 +204,17 @@ pub fn select_chain(p: &PolygonRef<'_>, dir: [f64; 2], d: f64, r_other: f64) -> 
     if cos_w <= 0.0 {
         return full;
     }
-    let (k0, best) = {
-        // guess the vertex nearest d̂ from its angle, then climb to the maximum of u_k·d̂: on a
-        // regular polygon it is unimodal in k, so the climb ends at the true maximum whatever
-        // the guess (which is off by one vertex only near the middle of an edge, for N < ~800)
+    // without a hint, guess the vertex nearest d̂ from its angle (off by one vertex only near
+    // the middle of an edge, for N < ~800); the climb ends at the true maximum whatever the guess
+    let (k0, best) = climb(hint.unwrap_or_else(|| {
         let x = coarse_atan2(ly, lx) * (n as f64 / (2.0 * PI)) + (n as f64 + 0.5);
-        let mut k0 = x as usize; // in [n/2, 3n/2]
+        let k0 = x as usize; // in [n/2, 3n/2]
         if k0 >= n {
-            k0 -= n;
+            k0 - n
+        } else {
+            k0
         }
-        let mut best = dot(k0);
-        loop {
-            let start = k0;
-            for k in [prev(start), next(start)] {
-                let v = dot(k);
-                if v > best {
-                    best = v;
-                    k0 = k;
-                }
-            }
-            if k0 == start {
-                break;
-            }
-        }
-        (k0, best)
-    };
+    }));
     let support = rs * best;
     let (lo, edges) = if best < cos_w {
         // the window lies within one of the two edges at k0
@@ -318,6 +339,38 @@ pub fn polygon_overlap_or_gap(
     s: &mut Scratch,
     likely_overlap: bool,
 ) -> Result<Overlap, f64> {
+    polygon_overlap_or_gap_hinted(a, b, s, likely_overlap, &mut NearestHints::default())
+}
+
+/// The vertices of A and B nearest each other's centre found by the last evaluation of a pair
+/// ([`Facing::nearest`]), kept with the pair as the starting points of the next step's search
+/// ([`select_chain_hinted`]): the grains turn by far less than a vertex pitch per step, so the
+/// search then ends after one or two comparisons. Each entry is the vertex index + 1, 0 for
+/// none (a new pair, or a polygon of more than `u16::MAX − 1` vertices). They only speed up
+/// the search: the overlap is the same with or without them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NearestHints(pub [u16; 2]);
+
+impl NearestHints {
+    fn get(self, k: usize) -> Option<usize> {
+        (self.0[k] as usize).checked_sub(1)
+    }
+
+    fn set(&mut self, k: usize, nearest: usize) {
+        self.0[k] = u16::try_from(nearest + 1).unwrap_or(0);
+    }
+}
+
+/// [`polygon_overlap_or_gap`] whose chain selection starts at `hints` and leaves there the
+/// vertices it found (see [`NearestHints`]); same result.
+#[inline]
+pub fn polygon_overlap_or_gap_hinted(
+    a: &PolygonRef<'_>,
+    b: &PolygonRef<'_>,
+    s: &mut Scratch,
+    likely_overlap: bool,
+    hints: &mut NearestHints,
+) -> Result<Overlap, f64> {
     let dx = b.c[0] - a.c[0];
     let dy = b.c[1] - a.c[1];
     let d2 = dx * dx + dy * dy;
@@ -326,8 +379,13 @@ pub fn polygon_overlap_or_gap(
         return Err(d2.sqrt() - rsum);
     }
     let d = d2.sqrt();
-    let fa = select_chain(a, [dx, dy], d, b.r);
-    let fb = select_chain(b, [-dx, -dy], d, a.r);
+    let fa = select_chain_hinted(a, [dx, dy], d, b.r, hints.get(0));
+    let fb = select_chain_hinted(b, [-dx, -dy], d, a.r, hints.get(1));
+    // `nearest` is 0 where the chain did not compute it (a polygon used whole because the
+    // other's circle holds its centre, or its window is wider than a half-plane): the next
+    // search then starts at vertex 0, which only makes it longer
+    hints.set(0, fa.nearest);
+    hints.set(1, fb.nearest);
     // separating axis along the line of centres
     let reach = fa.support + fb.support;
     if reach <= d {
@@ -537,6 +595,49 @@ mod tests {
                 (Ok(x), Ok(y)) => prop_assert_eq!(x, y),
                 (Err(x), Err(y)) => prop_assert_eq!(x.to_bits(), y.to_bits()),
                 (x, y) => prop_assert!(false, "new {x:?} old {y:?}"),
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// The chain selection and the overlap are the same from any starting vertex
+        /// ([`NearestHints`], here an arbitrary one, not the last step's), and the hints left
+        /// behind are the vertices found: area, centroid, tangent, points and width, or the
+        /// gap, to the bit.
+        #[test]
+        fn hints_change_nothing_but_the_search(
+            na in prop_oneof![Just(6u32), 3u32..=8, Just(13u32), Just(64u32)],
+            nb in prop_oneof![Just(6u32), 3u32..=8, Just(64u32), Just(129u32)],
+            ra in 0.002f64..0.006,
+            rb in 0.002f64..0.006,
+            depth in 0.3f64..1.05,
+            phi in 0.0f64..(2.0 * PI),
+            ta in -10.0f64..10.0,
+            tb in -10.0f64..10.0,
+            ha in 0u16..200,
+            hb in 0u16..200,
+        ) {
+            let (ua, ub) = (UnitPolygon::new(na), UnitPolygon::new(nb));
+            let d = (ra + rb) * depth;
+            let a = PolygonRef::new(&ua, [0.01, -0.02], ra, ta);
+            let b = PolygonRef::new(&ub, [0.01 + d * phi.cos(), -0.02 + d * phi.sin()], rb, tb);
+            let (dx, dy) = (b.c[0] - a.c[0], b.c[1] - a.c[1]);
+            let (fa, fb) = (select_chain(&a, [dx, dy], d, b.r), select_chain(&b, [-dx, -dy], d, a.r));
+            let hinted = select_chain_hinted(&a, [dx, dy], d, b.r, Some(ha as usize));
+            prop_assert_eq!(hinted, fa);
+            let (mut s1, mut s2) = (Scratch::default(), Scratch::default());
+            let mut hints = NearestHints([ha, hb]);
+            let new = polygon_overlap_or_gap_hinted(&a, &b, &mut s1, false, &mut hints);
+            let old = polygon_overlap_or_gap(&a, &b, &mut s2, false);
+            match (new, old) {
+                (Ok(x), Ok(y)) => prop_assert_eq!(x, y),
+                (Err(x), Err(y)) => prop_assert_eq!(x.to_bits(), y.to_bits()),
+                (x, y) => prop_assert!(false, "hinted {x:?} plain {y:?}"),
+            }
+            if d < a.r + b.r {
+                prop_assert_eq!(hints, NearestHints([fa.nearest as u16 + 1, fb.nearest as u16 + 1]));
             }
         }
     }

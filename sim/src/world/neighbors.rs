@@ -9,6 +9,7 @@
 //! parallel over grains with a fixed summation order, hence bit-identical for any thread count.
 
 use super::grains::Grains;
+use crate::geometry::overlap::NearestHints;
 
 /// One candidate pair: history, and the contact of the last evaluated step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -33,6 +34,9 @@ pub struct PairSlot {
     /// to evaluate, while T_i + T_j < `clear_until`, T being the grains' path-length bounds
     /// [`NeighborList::travel`] [m]. 0 (never skipped) when none; reset at every rebuild.
     pub clear_until: f64,
+    /// Where the chain selection of the next evaluation starts (the vertices found by the last
+    /// one; a speed-up only, see [`crate::geometry::overlap::NearestHints`]).
+    pub hints: NearestHints,
 }
 
 /// Verlet list, CSR incidence and the cell-list scratch.

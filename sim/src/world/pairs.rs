@@ -17,7 +17,7 @@ use crate::contact::{characteristic_length, cundall_strack, normal_force, Materi
 /// [`crate::contact::params::DEFAULT_TANGENTIAL_DAMPING_RATIO`] for the physics and why the
 /// area law needs it).
 pub const TANGENTIAL_DAMPING_RATIO: f64 = DEFAULT_TANGENTIAL_DAMPING_RATIO;
-use crate::geometry::overlap::polygon_overlap_or_gap;
+use crate::geometry::overlap::polygon_overlap_or_gap_hinted;
 use crate::geometry::Scratch;
 
 /// Mark a pair as not in contact and drop its history.
@@ -118,7 +118,7 @@ fn evaluate(
     }
     let (a, b) = (g.polygon(i), g.polygon(j));
     // a contact of the last step almost always persists: skip the separation pre-test for it
-    let o = match polygon_overlap_or_gap(&a, &b, s, slot.active) {
+    let o = match polygon_overlap_or_gap_hinted(&a, &b, s, slot.active, &mut slot.hints) {
         Ok(o) => o,
         Err(gap) => {
             open(slot, out);
