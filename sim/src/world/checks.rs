@@ -21,17 +21,17 @@ impl World {
     /// Check the block maxima of the last force evaluation.
     pub(super) fn check(&self) -> Result<(), SimError> {
         let mut bad = false;
+        let mut runaway = false;
         let mut overlap: f64 = 0.0;
-        let mut step_frac: f64 = 0.0;
         for p in &self.grain_partials {
             bad |= p.bad;
+            runaway |= p.runaway;
             overlap = overlap.max(p.max_overlap);
-            step_frac = step_frac.max(p.max_step_frac);
         }
         for p in &self.pair_partials {
             overlap = overlap.max(p.max_overlap);
         }
-        if bad || !overlap.is_finite() || !step_frac.is_finite() {
+        if bad || !overlap.is_finite() {
             return Err(self.unstable(Instability::NonFinite));
         }
         let lim = self.limits;
@@ -41,13 +41,21 @@ impl World {
                 limit: lim.max_overlap_fraction,
             }));
         }
-        if step_frac > lim.max_step_fraction {
-            return Err(self.unstable(Instability::Runaway {
-                fraction: step_frac,
-                limit: lim.max_step_fraction,
-            }));
+        if runaway {
+            // confirmed with |v|·Δt/r itself, the quantity the diagnosis names grains by
+            let fraction = self.max_step_fraction();
+            if fraction > lim.max_step_fraction {
+                return Err(self.unstable(Instability::Runaway { fraction, limit: lim.max_step_fraction }));
+            }
         }
         Ok(())
+    }
+
+    /// The largest |v|·Δt/r over the grains: how far the fastest grain moves in a step, in its
+    /// radii (the force loop only flags a block where it exceeds the limit).
+    pub(super) fn max_step_fraction(&self) -> f64 {
+        let g = &self.grains;
+        g.vel.iter().zip(&g.radius).map(|(v, r)| (v[0] * v[0] + v[1] * v[1]).sqrt() * self.dt / r).fold(0.0, f64::max)
     }
 
     /// Build the error for `reason`, naming the offending grains.
@@ -101,6 +109,45 @@ impl World {
             step: self.steps,
             grains: ids,
             reason,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{BoxWalls, GrainInit, MaterialParams, WorldConfig};
+    use super::*;
+
+    fn world() -> World {
+        let grain = |x: f64| GrainInit { sides: 6, radius: 2.5e-3, x, y: 0.05, angle: 0.0 };
+        let cfg = WorldConfig {
+            params: MaterialParams::table_i(0.5),
+            dt: 2e-6,
+            gravity: 0.0,
+            walls: BoxWalls { left: -0.05, right: 0.05, bottom: 0.0, top: 0.1 },
+            threads: 1,
+        };
+        World::new(cfg, &[grain(-0.02), grain(0.0), grain(0.02)]).unwrap()
+    }
+
+    /// A grain moving 6 % of its radius per step (limit 5 %) stops the run, named, with the
+    /// fraction |v|·Δt/r; one at 4 % does not.
+    #[test]
+    fn runaway_grain_is_named_with_its_step_fraction() {
+        let r = 2.5e-3;
+        let dt = 2e-6;
+        let mut w = world();
+        w.set_velocity(1, [0.04 * r / dt, 0.0, 0.0]);
+        w.step().unwrap();
+        let mut w = world();
+        w.set_velocity(1, [0.0, -0.06 * r / dt, 0.0]);
+        match w.step() {
+            Err(SimError::Unstable { grains, reason: Instability::Runaway { fraction, limit }, .. }) => {
+                assert_eq!(grains, vec![1]);
+                assert!((fraction - 0.06).abs() < 1e-9, "{fraction}");
+                assert_eq!(limit, 0.05);
+            }
+            other => panic!("expected a runaway, got {other:?}"),
         }
     }
 }

@@ -39,7 +39,9 @@ pub const DEFAULT_SKIN_FRACTION: f64 = 0.2;
 #[derive(Clone, Copy, Debug, Default)]
 struct BlockPartial {
     max_disp2: f64,
-    max_step_frac: f64,
+    /// Some grain of the block moved more than [`StabilityLimits::max_step_fraction`] of its
+    /// radius in the step (the fraction itself is found by [`World::check`] only then).
+    runaway: bool,
     bad: bool,
     wall_force: [f64; 4],
     wall_stiffness: [f64; 4],

@@ -295,6 +295,8 @@ impl World {
             self.walls.offset(3),
         ];
         let gravity = self.gravity;
+        // |v|·Δt > f·r ⇔ |v|²·Δt² > f²·r²: no square root or division per grain
+        let (dt2, step_limit2) = (dt * dt, self.limits.max_step_fraction * self.limits.max_step_fraction);
         let g = &mut self.grains;
         // shared read-only columns; `vel` and `acc` are borrowed exclusively below
         let (pos_c, theta_c, radius_c, shape_c, shapes_c) =
@@ -377,12 +379,9 @@ impl World {
                 v[1] += a[1] * h;
                 v[2] += a[2] * h;
                 let speed2 = v[0] * v[0] + v[1] * v[1];
-                out.bad |= !(speed2.is_finite()
-                    && v[2].is_finite()
-                    && a[0].is_finite()
-                    && a[1].is_finite()
-                    && a[2].is_finite());
-                out.max_step_frac = out.max_step_frac.max(speed2.sqrt() * dt / r);
+                // the sum is finite only if every term is (or it overflows, at |a| ~ 1e308)
+                out.bad |= !(speed2 + v[2] + a[0] + a[1] + a[2]).is_finite();
+                out.runaway |= speed2 * dt2 > step_limit2 * (r * r);
             }
             *part = out;
         };
