@@ -79,6 +79,10 @@ pub struct World {
     pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     grain_partials: Vec<BlockPartial>,
     pair_partials: Vec<BlockPartial>,
+    /// On one thread, the pair forces summed per grain by the pair loop itself
+    /// (Σ F, Σ τ in [`step`]'s order), so that the gather need not read them back pair by
+    /// pair; unused with a pool.
+    pair_sums: Vec<[f64; 3]>,
 }
 
 impl std::fmt::Debug for World {
@@ -158,6 +162,7 @@ impl World {
             pool,
             grain_partials: Vec::new(),
             pair_partials: Vec::new(),
+            pair_sums: Vec::new(),
         };
         w.rebuild_neighbors();
         for p in &mut w.nl.pairs {

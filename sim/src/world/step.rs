@@ -277,14 +277,46 @@ impl World {
         let pair_run = |(block, res): (&mut [super::neighbors::PairSlot], &mut [[f64; 4]]), part: &mut [BlockPartial]| {
             block.chunks_mut(pb).zip(res.chunks_mut(pb)).zip(part.iter_mut()).for_each(pair_work)
         };
+        let sums = &mut self.pair_sums;
         match &self.pool {
             Some(pool) => {
                 let spans = pair_spans(pairs, results, pparts, self.threads);
                 pool.install(|| spans.into_par_iter().for_each(|(a, r, p)| pair_run((a, r), p)))
             }
-            None => pair_run((&mut pairs[..], &mut results[..]), &mut pparts[..]),
+            None => {
+                // One thread: each pair adds its force straight to its two grains' sums,
+                // instead of storing it for the gather to read back. The gather adds a grain's
+                // pair entries in list order, starting from 0, and so does this loop, with the
+                // same operations (−1·F for grain i, +1·F for j), so the sums are the same to
+                // the bit. The pairs this loop leaves out (apart: zero force) add ±0 in the
+                // gather, which changes no sum (s + ±0 = s for s ≠ 0; +0 + ±0 = +0).
+                sums.clear();
+                sums.resize(grains.len(), [0.0; 3]);
+                SCRATCH.with(|s| {
+                    let s = &mut *s.borrow_mut();
+                    for (block, part) in pairs.chunks_mut(pb).zip(pparts.iter_mut()) {
+                        let mut mx: f64 = 0.0;
+                        for slot in block.iter_mut() {
+                            let mut out = [0.0; 4];
+                            mx = mx.max(compute_pair_certified(slot, &mut out, grains, travel, &params, dt, s));
+                            if slot.active {
+                                let si = &mut sums[slot.i as usize];
+                                si[0] += -1.0 * out[0];
+                                si[1] += -1.0 * out[1];
+                                si[2] += out[2];
+                                let sj = &mut sums[slot.j as usize];
+                                sj[0] += 1.0 * out[0];
+                                sj[1] += 1.0 * out[1];
+                                sj[2] += out[3];
+                            }
+                        }
+                        part.max_overlap = mx;
+                    }
+                })
+            }
         }
         // 5. gather, walls, gravity, second half kick
+        let direct = self.pool.is_none().then_some(&self.pair_sums[..]);
         let results = &self.nl.results;
         let adj = &self.nl.adj;
         let adj_start = &self.nl.adj_start;
@@ -316,16 +348,20 @@ impl World {
             for k in 0..vel.len() {
                 let gi = base + k;
                 let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
-                for &e in &adj[adj_start[gi] as usize..adj_start[gi + 1] as usize] {
-                    // role 0 (grain i): −F and τ_i; role 1 (grain j): +F and τ_j. Selected
-                    // arithmetically, not by a branch (the roles alternate unpredictably);
-                    // x + (−1)·y is exactly x − y, so the sums are unchanged to the bit.
-                    let p = &results[(e >> 1) as usize];
-                    let role = (e & 1) as usize;
-                    let sign = [-1.0, 1.0][role];
-                    fx += sign * p[0];
-                    fy += sign * p[1];
-                    tq += p[2 + role];
+                if let Some(sums) = direct {
+                    [fx, fy, tq] = sums[gi];
+                } else {
+                    for &e in &adj[adj_start[gi] as usize..adj_start[gi + 1] as usize] {
+                        // role 0 (grain i): −F and τ_i; role 1 (grain j): +F and τ_j. Selected
+                        // arithmetically, not by a branch (the roles alternate unpredictably);
+                        // x + (−1)·y is exactly x − y, so the sums are unchanged to the bit.
+                        let p = &results[(e >> 1) as usize];
+                        let role = (e & 1) as usize;
+                        let sign = [-1.0, 1.0][role];
+                        fx += sign * p[0];
+                        fy += sign * p[1];
+                        tq += p[2 + role];
+                    }
                 }
                 let pos = pos_c[gi];
                 let r = radius_c[gi];
