@@ -22,19 +22,35 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::write(out.join("quadron_fds.bin"), &bytes)?;
     prost_build::Config::new().compile_fds(fds)?;
 
-    // Code version: crate version + short git hash when the build runs inside a checkout.
-    let hash = std::process::Command::new("git")
-        .args(["rev-parse", "--short=10", "HEAD"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .unwrap_or_default();
-    println!("cargo:rustc-env=QUADRON_GIT_HASH={hash}");
-    if let Ok(head) = std::fs::read_to_string(".git/HEAD") {
-        println!("cargo:rerun-if-changed=.git/HEAD");
-        if let Some(r) = head.strip_prefix("ref: ") {
-            println!("cargo:rerun-if-changed=.git/{}", r.trim());
+    // Code version: the short git hash of HEAD, with "-dirty" when tracked files differ from
+    // it, if the build runs inside a git checkout or worktree (empty otherwise, e.g. from a
+    // crate tarball). `--no-optional-locks` keeps git from refreshing the index, which would
+    // make the index look changed and this script rerun at every build.
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .arg("--no-optional-locks")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let mut version = git(&["rev-parse", "--short=10", "HEAD"]).unwrap_or_default();
+    if !version.is_empty() && git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty()) {
+        version.push_str("-dirty");
+    }
+    println!("cargo:rustc-env=QUADRON_GIT_HASH={version}");
+    // Rerun when HEAD moves (checkout), its branch gets a commit (the loose ref, or the packed
+    // refs) or the index changes (staging, commit). The paths come from git itself, so they are
+    // right in a worktree too, where `.git` is a file; only existing files are named (Cargo
+    // reruns a script at every build for a path that does not exist).
+    let mut watch = vec!["HEAD".to_string(), "index".to_string(), "packed-refs".to_string()];
+    watch.extend(git(&["symbolic-ref", "-q", "HEAD"]));
+    for name in watch {
+        if let Some(path) = git(&["rev-parse", "--git-path", &name]) {
+            if std::path::Path::new(&path).exists() {
+                println!("cargo:rerun-if-changed={path}");
+            }
         }
     }
     Ok(())

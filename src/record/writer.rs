@@ -21,7 +21,9 @@ use crate::schema::{Run, Stats, Walls, FILE_DESCRIPTOR_SET};
 use crate::scene::SceneUpdate;
 
 /// The version of the code that wrote a file: crate version plus the git hash when the build
-/// ran inside a checkout, e.g. `0.1.0+3f2a9c1d0e`.
+/// ran inside a checkout, e.g. `0.1.0+3f2a9c1d0e`, marked `-dirty` (`0.1.0+3f2a9c1d0e-dirty`)
+/// when tracked files differed from that commit at the last build of this crate (see
+/// `build.rs`: the mark is refreshed when HEAD, its branch or the index change).
 pub fn code_version() -> String {
     let hash = env!("QUADRON_GIT_HASH");
     if hash.is_empty() {

@@ -7,7 +7,9 @@
 //! 3. broad phase: rebuild the Verlet list if a grain moved more than skin/2 since the last one;
 //! 4. pair forces F(x(t+Δt), v(t+Δt/2)) in parallel, each pair writing only its own slot;
 //! 5. per grain, in parallel: gather the pair forces in the fixed CSR order, add the wall
-//!    contacts and gravity, a ← F/m, and the second half kick v ← v + a Δt/2.
+//!    contacts and gravity, a ← F/m, and the second half kick v ← v + a Δt/2. (On one thread
+//!    the pair loop adds each force to its grains' sums itself, in the same order, and the
+//!    gather reads the sums: the same bits, see `compute_forces`.)
 //!
 //! Velocity Verlet is symplectic and time reversible for conservative forces: with γ = 0 and
 //! μ = 0 the energy error stays bounded (O(Δt²), no drift; tested in `engine_collision`). The
