@@ -47,8 +47,8 @@ struct BlockPartial {
     wall_stiffness: [f64; 4],
     wall_contacts: [u32; 4],
     max_overlap: f64,
-    /// Pair blocks: the block's estimated cost in the last step, for splitting the next
-    /// step's pair loop into spans of equal cost (see `step::pair_spans`).
+    /// Pair blocks: the block's wall time in the last step [ns] (≥ 1), for splitting the next
+    /// step's pair loop into spans of equal time (see `step::pair_spans`); it changes no result.
     cost: u32,
 }
 

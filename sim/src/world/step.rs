@@ -47,22 +47,23 @@ pub const PAIR_BLOCK: usize = 256;
 /// last step's contact count instead of by length: no difference (most likely because the two
 /// cores share the L3 cache and the step is bound by arithmetic more than by moving data). The
 /// spans stay because they cost nothing and keep each thread on the same grains. The pair loop
-/// is cut by cost instead ([`pair_spans`]): for N = 64, whose contacts cost more and vary
-/// more, that gave 5.61–5.78e6 against 5.11–5.53e6 in four alternating pairs of runs
-/// (session 5, 2 threads).
+/// is cut by the blocks' measured times instead ([`pair_spans`]), which did pay in session 5.
 fn span_blocks(blocks: usize, threads: usize) -> usize {
     blocks.div_ceil(threads.max(1)).max(1)
 }
 
-/// Cost of a pair in contact relative to one that is apart, in [`pair_spans`]: a contact's
-/// clipping and force law take ~120 ns on hexagons, a pair found apart by its certificate, its
-/// circumcircles or a separating axis a few to ~20 ns.
-const PAIR_COST_CONTACT: u32 = 8;
-
 /// The pair list, its results and its block partials cut into one span of whole blocks per
-/// thread, of about equal cost by the last step's block costs (contacts and pairs), so that the
+/// thread, of about equal cost by the blocks' measured times in the last step, so that the
 /// threads finish the pair loop together and each keeps the pairs of its part of the grains
-/// (see [`span_blocks`]). At the first step, when no cost is known, all blocks count the same.
+/// (see [`span_blocks`]). At the first step, when no time is known, all blocks count the same.
+/// The cut changes no result (every block keeps its own partials, reduced in block order), so
+/// timing noise only moves work between the threads.
+///
+/// Measured (session 5, `examples/fingerprint`, 2 threads, nine alternating runs each):
+/// against spans cut by a cost model of the last step (8 per pair in contact, 1 per pair),
+/// N = 6 went from median 6.66e6 and 6.72e6 to 7.31e6 and 7.47e6 particle-steps/s in two
+/// rounds, and N = 64 from 6.88e6 to 7.04e6: a block's cost depends on more than its contact
+/// count (how deep the overlaps are, the N, how many pairs its certificates skip).
 fn pair_spans<'a>(
     pairs: &'a mut [super::neighbors::PairSlot],
     results: &'a mut [[f64; 4]],
@@ -262,14 +263,14 @@ impl World {
         let pair_work = |((block, res), part): PairBlock<'_>| {
             SCRATCH.with(|s| {
                 let s = &mut *s.borrow_mut();
+                // the block's time, for the next step's cut (see `pair_spans`)
+                let t0 = std::time::Instant::now();
                 let mut mx: f64 = 0.0;
-                let mut active = 0;
                 for (slot, out) in block.iter_mut().zip(res.iter_mut()) {
                     mx = mx.max(compute_pair_certified(slot, out, grains, travel, &params, dt, s));
-                    active += slot.active as u32;
                 }
                 part.max_overlap = mx;
-                part.cost = PAIR_COST_CONTACT * active + block.len() as u32;
+                part.cost = (t0.elapsed().as_nanos() as u32).max(1);
             })
         };
         let pairs = &mut self.nl.pairs;
