@@ -51,11 +51,16 @@ impl World {
         Ok(())
     }
 
-    /// The largest |v|·Δt/r over the grains: how far the fastest grain moves in a step, in its
-    /// radii (the force loop only flags a block where it exceeds the limit).
-    pub(super) fn max_step_fraction(&self) -> f64 {
-        let g = &self.grains;
-        g.vel.iter().zip(&g.radius).map(|(v, r)| (v[0] * v[0] + v[1] * v[1]).sqrt() * self.dt / r).fold(0.0, f64::max)
+    /// |v|·Δt/r of grain `k`: how far it moves in a step, in its radii.
+    fn step_fraction(&self, k: usize) -> f64 {
+        let v = self.grains.vel[k];
+        (v[0] * v[0] + v[1] * v[1]).sqrt() * self.dt / self.grains.radius[k]
+    }
+
+    /// The largest [`Self::step_fraction`] over the grains (the force loop only flags a block
+    /// where it exceeds the limit).
+    fn max_step_fraction(&self) -> f64 {
+        (0..self.grains.len()).map(|k| self.step_fraction(k)).fold(0.0, f64::max)
     }
 
     /// Build the error for `reason`, naming the offending grains.
@@ -92,11 +97,7 @@ impl World {
             }
             Instability::Runaway { limit, .. } => {
                 for k in 0..g.len() {
-                    let v = g.vel[k];
-                    if beyond(
-                        (v[0] * v[0] + v[1] * v[1]).sqrt() * self.dt / g.radius[k],
-                        *limit,
-                    ) {
+                    if beyond(self.step_fraction(k), *limit) {
                         ids.push(k as u32);
                     }
                 }
