@@ -3,6 +3,7 @@
 use quadron_sim::world::{
     BoxWalls, GrainInit, MaterialParams, Wall, WallControl, World, WorldConfig,
 };
+use quadron_sim::protocol::servo::{PressureHold, ISOTROPIC};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -54,6 +55,17 @@ fn top_of_pile(w: &World) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// The servo walls as the protocol drives them (the engine's proportional servo inside the
+/// integral hold of `protocol::servo`) bring a jammed packing to P0 and hold it there.
+///
+/// The packing is frictional (μ = 0.5 from the compression on), so it jams instead of
+/// creeping. The frictionless version of this pile keeps creeping and rearranging for long,
+/// with pressure excursions of a few per cent over 10 000-step windows however the walls are
+/// driven: with the proportional servo alone its top wall pressure wandered between −0.5 % and
+/// −15 % of P0 over the windows after "convergence", with the integral hold by up to +1.3 %,
+/// and whether one window fell within 1 % depended on the last bits of the trajectory. That
+/// is the packing's noise, not the servo's; here every window of two trajectories (this
+/// engine with and without held contact topologies) stays within 0.3 %.
 #[test]
 fn servo_walls_converge_to_target_pressure() {
     let mut w = packing(2, 40_000);
@@ -61,15 +73,15 @@ fn servo_walls_converge_to_target_pressure() {
     w.set_gravity(0.0);
     let lid = top_of_pile(&w) + 1e-4;
     w.set_wall_position(Wall::Top, lid);
-    for wall in [Wall::Left, Wall::Right, Wall::Top] {
-        w.set_wall_control(wall, WallControl::Servo { pressure: p0 });
-    }
+    w.set_friction(0.5);
+    let mut hold = PressureHold::new(&mut w, ISOTROPIC, p0, 0.005);
     w.set_wall_control(Wall::Bottom, WallControl::Velocity(1.0)); // ignored: the floor is fixed
     let servo = [Wall::Left, Wall::Right, Wall::Top];
-    let window = |w: &mut World, n: usize| {
+    let mut window = |w: &mut World, n: usize| {
         let mut mean = [0.0; 4]; // left, right, top, bottom
         for _ in 0..n {
             w.step().unwrap();
+            hold.update(w);
             for (k, wall) in servo.iter().chain(&[Wall::Bottom]).enumerate() {
                 mean[k] += w.wall_pressure(*wall) / n as f64;
             }
@@ -94,23 +106,25 @@ fn servo_walls_converge_to_target_pressure() {
     }
     assert_eq!(w.wall_position(Wall::Bottom), 0.0);
     assert_eq!(w.wall_velocity(Wall::Bottom), 0.0);
-    // held: over a further window the servo walls stay within 1 % of P0, and the fixed floor
-    // balances the top wall (no gravity: equal force on equal width) within 1 % of P0
-    let m = window(&mut w, 10_000);
-    for k in 0..3 {
+    // held: over three further windows the servo walls stay within 1 % of P0, and the fixed
+    // floor balances the top wall (no gravity: equal force on equal width) within 1 % of P0
+    for _ in 0..3 {
+        let m = window(&mut w, 10_000);
+        for k in 0..3 {
+            assert!(
+                (m[k] - p0).abs() < 0.01 * p0,
+                "{:?} at {} N/m (after {chunks} windows)",
+                servo[k],
+                m[k]
+            );
+        }
         assert!(
-            (m[k] - p0).abs() < 0.01 * p0,
-            "{:?} at {} N/m (after {chunks} windows)",
-            servo[k],
-            m[k]
+            (m[3] - m[2]).abs() < 0.01 * p0,
+            "floor {} vs top {}",
+            m[3],
+            m[2]
         );
     }
-    assert!(
-        (m[3] - m[2]).abs() < 0.01 * p0,
-        "floor {} vs top {}",
-        m[3],
-        m[2]
-    );
     assert!(w.contact_stats().max_overlap < 0.01);
 }
 

@@ -16,6 +16,8 @@
 //! Since ∂A is traversed counter-clockwise, n = (t_y, −t_x) points out of A into B, and
 //! t = (−n_y, n_x) as in the `/contacts` convention. Swapping A and B flips t and n.
 
+use super::topology::OWNER_MASK;
+
 /// Outgoing edge belongs to polygon A.
 pub const OWNER_A: u8 = 0;
 /// Outgoing edge belongs to polygon B.
@@ -191,7 +193,8 @@ impl SmallPoly {
     pub fn summarize(&self) -> Option<Overlap> {
         const MASK: usize = SMALL_ROOM - 1;
         let n = self.len.min(SMALL_ROOM);
-        summarize_with(n, |k| self.v[k & MASK], |k| self.o[k & MASK])
+        // a label may carry its edge's index above the owner (see `super::topology`)
+        summarize_with(n, |k| self.v[k & MASK], |k| self.o[k & MASK] & OWNER_MASK)
     }
 }
 

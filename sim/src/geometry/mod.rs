@@ -6,6 +6,8 @@
 //!   overlap polygon (area A, centroid P, boundary intersection points, tangent t).
 //! * [`overlap`]: polygon–polygon overlap restricted to the local edge chains (no O(N²) loop).
 //! * [`separation`]: separating-axis rejection on the edges facing the other polygon.
+//! * [`topology`]: the edge cycle of a small overlap, computed from again without clipping
+//!   while a certificate says it holds.
 //! * [`halfplane`]: polygon–wall (half-plane) overlap.
 //! * [`naive`]: the O(N·M) full-polygon reference used by the tests.
 
@@ -16,6 +18,7 @@ pub mod naive;
 pub mod overlap;
 pub mod separation;
 pub mod shape;
+pub mod topology;
 
 pub use clip::{ClipPoly, Overlap};
 pub use halfplane::{halfplane_overlap, WallOverlap};

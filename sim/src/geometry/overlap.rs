@@ -36,6 +36,7 @@ use super::clip::{
 };
 use super::separation::{chains_gap, facing_edges_gap};
 use super::shape::UnitPolygon;
+use super::topology::{Topology, LABEL_SHIFT};
 use std::f64::consts::PI;
 
 /// A placed regular polygon: centre c [m], circum-radius r [m], orientation (θ, cos θ, sin θ).
@@ -70,6 +71,14 @@ pub struct Scratch {
     work: [ClipPoly; 2],
     /// The clipped polygon and the work polygon of [`small_overlap`].
     small: [SmallPoly; 2],
+}
+
+impl Scratch {
+    /// A polygon buffer for [`super::topology::overlap_from_topology`].
+    #[inline]
+    pub fn polygon(&mut self) -> &mut SmallPoly {
+        &mut self.small[0]
+    }
 }
 
 /// The edges of a polygon that can touch its neighbour: `edges` edges starting at vertex `start`,
@@ -371,6 +380,32 @@ pub fn polygon_overlap_or_gap_hinted(
     likely_overlap: bool,
     hints: &mut NearestHints,
 ) -> Result<Overlap, f64> {
+    overlap_or_gap(a, b, s, likely_overlap, hints, false).map(|(o, _)| o)
+}
+
+/// [`polygon_overlap_or_gap_hinted`] that also returns the overlap's edge cycle
+/// ([`Topology`]) where the small-polygon path found one it can hold (both polygons of at
+/// most [`SMALL_POLYGON`] sides); same overlap.
+#[inline]
+pub fn polygon_overlap_or_gap_topology(
+    a: &PolygonRef<'_>,
+    b: &PolygonRef<'_>,
+    s: &mut Scratch,
+    likely_overlap: bool,
+    hints: &mut NearestHints,
+) -> Result<(Overlap, Option<Topology>), f64> {
+    overlap_or_gap(a, b, s, likely_overlap, hints, true)
+}
+
+#[inline(always)]
+fn overlap_or_gap(
+    a: &PolygonRef<'_>,
+    b: &PolygonRef<'_>,
+    s: &mut Scratch,
+    likely_overlap: bool,
+    hints: &mut NearestHints,
+    topology: bool,
+) -> Result<(Overlap, Option<Topology>), f64> {
     let dx = b.c[0] - a.c[0];
     let dy = b.c[1] - a.c[1];
     let d2 = dx * dx + dy * dy;
@@ -398,11 +433,11 @@ pub fn polygon_overlap_or_gap_hinted(
         }
     }
     if a.unit.dirs.len() <= SMALL_POLYGON && b.unit.dirs.len() <= SMALL_POLYGON {
-        if let Some(r) = small_overlap(a, &fa, b, &fb, &mut s.small) {
+        if let Some(r) = small_overlap(a, &fa, b, &fb, &mut s.small, topology) {
             return r;
         }
     }
-    clip_overlap(a, &fa, b, &fb, s)
+    clip_overlap(a, &fa, b, &fb, s).map(|o| (o, None))
 }
 
 /// Vertices of the whole polygon `p` relative to `origin`, labelled `owner`, in the order of
@@ -417,7 +452,8 @@ fn place_small(p: &PolygonRef<'_>, nearest: usize, origin: [f64; 2], owner: u8, 
     for e in 0..n.min(SMALL_ROOM) {
         let u = dirs[k];
         out.v[e] = [ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1]];
-        out.o[e] = owner;
+        // the outgoing edge of vertex k is edge k: its index rides in the label
+        out.o[e] = owner | ((k as u8) << LABEL_SHIFT);
         k += 1;
         if k == n {
             k = 0;
@@ -444,7 +480,8 @@ fn small_overlap(
     b: &PolygonRef<'_>,
     fb: &Facing,
     small: &mut [SmallPoly; 2],
-) -> Option<Result<Overlap, f64>> {
+    topology: bool,
+) -> Option<Result<(Overlap, Option<Topology>), f64>> {
     let [pa, pw] = small;
     place_small(a, fa.nearest, a.c, OWNER_A, pa);
     let (mut cur, mut nxt) = (pa, pw);
@@ -474,11 +511,12 @@ fn small_overlap(
         let p0 = if last_k == k { last } else { vertex(k) };
         let p1 = vertex(k1);
         (last, last_k) = (p1, k1);
+        let k_line = k;
         k = k1;
         if cur.len > SMALL_ROOM / 2 {
             return None;
         }
-        if clip_small(cur, p0, p1, OWNER_B, nxt) {
+        if clip_small(cur, p0, p1, OWNER_B | ((k_line as u8) << LABEL_SHIFT), nxt) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {
                 return Some(Err(chains_gap(a, fa, b, fb)));
@@ -488,7 +526,8 @@ fn small_overlap(
     Some(match cur.summarize() {
         Some(mut o) => {
             o.centroid = [o.centroid[0] + a.c[0], o.centroid[1] + a.c[1]];
-            Ok(o)
+            let topo = if topology { Topology::of_clipped(cur, a.unit.dirs.len(), m) } else { None };
+            Ok((o, topo))
         }
         None => Err(chains_gap(a, fa, b, fb)),
     })

@@ -10,6 +10,7 @@
 
 use super::grains::Grains;
 use crate::geometry::overlap::NearestHints;
+use crate::geometry::topology::Topology;
 
 /// One candidate pair: history, and the contact of the last evaluated step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -30,13 +31,19 @@ pub struct PairSlot {
     pub sliding: bool,
     /// In contact (A > 0) in the last step.
     pub active: bool,
-    /// Separation certificate ([`super::pairs`]): the pair is known to be apart, with nothing
-    /// to evaluate, while T_i + T_j < `clear_until`, T being the grains' path-length bounds
-    /// [`NeighborList::travel`] [m]. 0 (never skipped) when none; reset at every rebuild.
+    /// Certificate ([`super::pairs`]), T being the grains' path-length bounds
+    /// [`NeighborList::travel`] [m]: for a pair apart, it is known to stay apart, with nothing
+    /// to evaluate, while T_i + T_j < `clear_until`; for a pair in contact, its `topology`
+    /// holds while T_i + T_j < `clear_until`. 0 (none) when none; reset at every rebuild.
     pub clear_until: f64,
     /// Where the chain selection of the next evaluation starts (the vertices found by the last
     /// one; a speed-up only, see [`crate::geometry::overlap::NearestHints`]).
     pub hints: NearestHints,
+    /// The edge cycle of the overlap found by the last clipping (for polygons of at most
+    /// [`crate::geometry::overlap::SMALL_POLYGON`] sides; see [`crate::geometry::topology`]).
+    /// While the pair is in contact and T_i + T_j < `clear_until`, the overlap is computed from
+    /// it instead of clipped.
+    pub topology: Topology,
 }
 
 /// Verlet list, CSR incidence and the cell-list scratch.

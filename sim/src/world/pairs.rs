@@ -7,6 +7,14 @@
 //! F = F_N n + (F_T + F_T,visc) t with the tangential dashpot F_T,visc = −β_T·γ√(m Y)·(w/l)·v_T
 //! ([`TANGENTIAL_DAMPING_RATIO`]; outside the Coulomb cap, so also active at μ = 0), and the torques τ_i = r_i × (−F), τ_j = r_j × F. The history (F_T, A) is
 //! stored in the pair's own slot, so pairs can be evaluated in any order or in parallel.
+//!
+//! Two certificates, both in [`PairSlot::clear_until`], spare most evaluations the clipping:
+//! a pair found apart is skipped while its grains cannot have closed the gap
+//! ([`compute_pair_certified`]), and a contact of two polygons of at most
+//! [`crate::geometry::overlap::SMALL_POLYGON`] sides keeps the edge cycle of its overlap while
+//! no vertex can have reached the other polygon's boundary, and its overlap is computed from
+//! that cycle ([`crate::geometry::topology`]). On the settled hexagon pile of the benchmark
+//! that replaces the chain selection and the clipping of most contacts by two line crossings.
 
 use super::grains::Grains;
 use super::neighbors::PairSlot;
@@ -17,7 +25,8 @@ use crate::contact::{characteristic_length, cundall_strack, normal_force, Materi
 /// [`crate::contact::params::DEFAULT_TANGENTIAL_DAMPING_RATIO`] for the physics and why the
 /// area law needs it).
 pub const TANGENTIAL_DAMPING_RATIO: f64 = DEFAULT_TANGENTIAL_DAMPING_RATIO;
-use crate::geometry::overlap::polygon_overlap_or_gap_hinted;
+use crate::geometry::overlap::polygon_overlap_or_gap_topology;
+use crate::geometry::topology::{overlap_from_topology, topology_margin};
 use crate::geometry::Scratch;
 
 /// Mark a pair as not in contact and drop its history.
@@ -98,11 +107,15 @@ fn evaluate(
     s: &mut Scratch,
 ) -> f64 {
     let (i, j) = (slot.i as usize, slot.j as usize);
-    if let Some(t) = travel {
-        if t[i] + t[j] < slot.clear_until {
-            return 0.0; // still certainly apart: the slot is open and `out` is zero
+    let held = match travel {
+        Some(t) if t[i] + t[j] < slot.clear_until => {
+            if !slot.active {
+                return 0.0; // still certainly apart: the slot is open and `out` is zero
+            }
+            true // in contact, and its topology still certainly holds
         }
-    }
+        _ => false,
+    };
     let (pi, pj) = (g.pos[i], g.pos[j]);
     let (ri, rj) = (g.radius[i], g.radius[j]);
     let (dx, dy) = (pj[0] - pi[0], pj[1] - pi[1]);
@@ -117,13 +130,27 @@ fn evaluate(
         return 0.0;
     }
     let (a, b) = (g.polygon(i), g.polygon(j));
-    // a contact of the last step almost always persists: skip the separation pre-test for it
-    let o = match polygon_overlap_or_gap_hinted(&a, &b, s, slot.active, &mut slot.hints) {
-        Ok(o) => o,
-        Err(gap) => {
-            open(slot, out);
-            certify(slot, travel, gap, ri + rj);
-            return 0.0;
+    let fast = if held { overlap_from_topology(&a, &b, slot.topology, s.polygon()) } else { None };
+    let o = match fast {
+        Some(o) => o,
+        None => {
+            // a contact of the last step almost always persists: skip the separation
+            // pre-test for it
+            match polygon_overlap_or_gap_topology(&a, &b, s, slot.active, &mut slot.hints) {
+                Ok((o, topo)) => {
+                    slot.clear_until = 0.0;
+                    if let (Some(topo), Some(_)) = (topo, travel) {
+                        slot.topology = topo;
+                        certify(slot, travel, topology_margin(&a, &b), ri + rj);
+                    }
+                    o
+                }
+                Err(gap) => {
+                    open(slot, out);
+                    certify(slot, travel, gap, ri + rj);
+                    return 0.0;
+                }
+            }
         }
     };
     let n = match o.tangent {
@@ -361,5 +388,72 @@ mod tests {
             &mut s,
         );
         assert!(!slot.active && slot.ft == 0.0 && out == [0.0; 4]);
+    }
+
+    /// Every contact evaluated from its held topology ([`crate::geometry::topology`]) in a
+    /// dense, jostling packing of all small polygons (3 to 8 sides) equals a fresh clipping of
+    /// the same positions: area, force point and normal, up to rounding.
+    #[test]
+    fn held_topologies_match_a_fresh_clipping_in_a_moving_packing() {
+        use crate::geometry::{polygon_overlap, Scratch};
+        use crate::world::{BoxWalls, World, WorldConfig};
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (r, cols, rows) = (0.0025, 14, 14);
+        // circumcircles overlap by 8 % of the diameter: contacts from the first step, none deep
+        let pitch = 2.0 * r * 0.92;
+        let mut init = Vec::new();
+        for row in 0..rows {
+            for col in 0..cols {
+                init.push(GrainInit {
+                    sides: rng.random_range(3..=8),
+                    radius: r,
+                    x: (col as f64 + 0.5 + 0.5 * (row % 2) as f64) * pitch,
+                    y: (row as f64 + 0.5) * pitch * 0.87,
+                    angle: rng.random_range(-3.2..3.2),
+                });
+            }
+        }
+        let cfg = WorldConfig {
+            params: MaterialParams::table_i(0.5),
+            dt: 1e-6,
+            gravity: 9.81,
+            walls: BoxWalls { left: -0.1 * r, right: (cols as f64 + 0.6) * pitch, bottom: 0.0, top: rows as f64 * pitch },
+            threads: 1,
+        };
+        let mut w = World::new(cfg, &init).unwrap();
+        for k in 0..init.len() {
+            w.set_velocity(k, [rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05), rng.random_range(-5.0..5.0)]);
+        }
+        let mut s = Scratch::default();
+        let (mut held, mut contacts) = (0usize, 0usize);
+        for _ in 0..1500 {
+            let before: Vec<(bool, f64)> = w.nl.pairs.iter().map(|p| (p.active, p.clear_until)).collect();
+            let rebuilds = w.nl.rebuilds;
+            w.step().unwrap();
+            if w.nl.rebuilds != rebuilds {
+                continue; // a new list: its slots are not those of `before`
+            }
+            let (g, t) = (&w.grains, &w.nl.travel);
+            for (p, &(active, until)) in w.nl.pairs.iter().zip(&before) {
+                let (i, j) = (p.i as usize, p.j as usize);
+                contacts += p.active as usize;
+                if !(active && t[i] + t[j] < until) {
+                    continue;
+                }
+                held += 1;
+                let o = polygon_overlap(&g.polygon(i), &g.polygon(j), &mut s).expect("a held contact overlaps");
+                assert!(p.active);
+                // the same exact vertices, computed by other operations: each carries a few ulp
+                // of its coordinates (≲ r·ε), which move the area by at most that times the
+                // perimeter (< 4r), so |ΔA| ≲ 4·r²·ε·(a few) < 1e-14·r²
+                assert!((p.area - o.area).abs() <= 1e-14 * r * r, "area {} vs {}", p.area, o.area);
+                assert!((p.p[0] - o.centroid[0]).abs() <= 1e-15 && (p.p[1] - o.centroid[1]).abs() <= 1e-15);
+                let t = o.tangent.expect("two crossing boundaries");
+                assert!((p.n[0] - t[1]).abs() <= 1e-9 && (p.n[1] + t[0]).abs() <= 1e-9, "n {:?} vs t {t:?}", p.n);
+            }
+        }
+        // most contact evaluations of the run took the held topology
+        assert!(held * 2 > contacts, "{held} of {contacts} contact evaluations held");
     }
 }

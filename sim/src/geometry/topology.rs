@@ -1,0 +1,292 @@
+//! The combinatorial form of a small overlap, and how long it is certain to last.
+//!
+//! The boundary of A ∩ B (A, B convex) is a cycle of edges, each lying on an edge of A or of
+//! B. Its vertices are where consecutive edges meet: a vertex of A (two consecutive edges of
+//! A), a vertex of B, or a crossing of an edge of A with an edge of B. That cycle, the
+//! *topology* of the overlap ([`Topology`]), fixes the overlap polygon: its vertices follow
+//! from the two polygons' placement alone, a crossing by solving for the point on both edge
+//! lines ([`overlap_from_topology`]), with no clipping.
+//!
+//! **When it holds.** The cycle changes only when a vertex of one polygon passes through the
+//! boundary of the other: a crossing can appear, vanish or move to another edge only where it
+//! passes an end of its edge, i.e. where a vertex of one polygon lies on an edge of the other,
+//! and the in/out status of a vertex changes only on the other's boundary. So if every vertex
+//! of either polygon is at least δ from the other's boundary, and the points of A and of B move
+//! by at most T_A and T_B, the cycle is unchanged while T_A + T_B < δ (a distance to a moving
+//! set changes by at most the motion of the point plus that of the set). The bound used is
+//! δ = min over the vertices v of both polygons of |max_l s_l(v)| ([`topology_margin`]), s_l(v)
+//! being the signed distance of v from edge line l of the other polygon, positive outside:
+//! for v inside, −max_l s_l is its exact distance from the boundary; for v outside, the other
+//! polygon lies inside every edge line, so max_l s_l ≤ its distance.
+//!
+//! The pair loop ([`crate::world::pairs`]) keeps a contact's topology with δ as a certificate
+//! in the same form as the separation certificates: while the grains' path-length bounds have
+//! grown by less than δ since the full evaluation, it computes the overlap from the topology.
+//! The results then differ from the clipping's in the last bits only (other operations on the
+//! same exact polygon), and stay independent of the thread count (each pair's evaluation still
+//! depends on its own slot alone).
+
+use super::clip::{Overlap, SmallPoly, OWNER_A, OWNER_B, SMALL_ROOM};
+use super::overlap::{PolygonRef, SMALL_POLYGON};
+
+/// Bits of an edge index in a [`SmallPoly`] label (`owner | index << LABEL_SHIFT`) and in a
+/// [`Topology`] entry.
+pub const LABEL_SHIFT: u32 = 2;
+/// The owner part of a [`SmallPoly`] label.
+pub const OWNER_MASK: u8 = (1 << LABEL_SHIFT) - 1;
+/// Most edges a [`Topology`] holds (4 bits each after a 4-bit length in a u64).
+pub const TOPOLOGY_ROOM: usize = 15;
+
+/// The edge cycle of an overlap polygon of two polygons of at most [`SMALL_POLYGON`] sides, in
+/// a u64: bits 0–3 the number of edges n (0: none), then per edge 4 bits, bit 3 set for an
+/// edge of B and bits 0–2 its index (edge k runs from vertex k to k + 1), in the polygon's
+/// counter-clockwise order.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Topology(pub u64);
+
+impl Topology {
+    /// Number of edges (0 for none).
+    #[inline]
+    pub fn len(self) -> usize {
+        (self.0 & 0xf) as usize
+    }
+
+    /// Whether no topology is held.
+    #[inline]
+    pub fn is_empty(self) -> bool {
+        self.len() == 0
+    }
+
+    /// Edge `k`: (is an edge of B, index).
+    #[inline]
+    fn edge(self, k: usize) -> (bool, usize) {
+        let e = (self.0 >> (4 + 4 * k)) & 0xf;
+        (e & 8 != 0, (e & 7) as usize)
+    }
+
+    /// The cycle of the clipped polygon `p`, whose labels carry the edge indices (`owner |
+    /// index << LABEL_SHIFT`, see [`super::overlap`]), if it is one a topology can hold: at
+    /// most [`TOPOLOGY_ROOM`] edges, of A and B only, and consecutive edges of one polygon
+    /// adjacent on it (a rounding-degenerate clip, e.g. a repeated vertex, is not held).
+    /// `na`, `nb`: the sides of A and B.
+    pub fn of_clipped(p: &SmallPoly, na: usize, nb: usize) -> Option<Topology> {
+        let n = p.len;
+        if !(3..=TOPOLOGY_ROOM).contains(&n) || na > SMALL_POLYGON || nb > SMALL_POLYGON {
+            return None;
+        }
+        let mut bits = n as u64;
+        let entry = |k: usize| {
+            let o = p.o[k % SMALL_ROOM];
+            (o & OWNER_MASK, (o >> LABEL_SHIFT) as usize)
+        };
+        for k in 0..n {
+            let (owner, idx) = entry(k);
+            let (prev_owner, prev_idx) = entry(if k == 0 { n - 1 } else { k - 1 });
+            let sides = match owner {
+                OWNER_A => na,
+                OWNER_B => nb,
+                _ => return None,
+            };
+            if idx >= sides || (owner == prev_owner && (prev_idx + 1) % sides != idx) {
+                return None;
+            }
+            bits |= ((((owner == OWNER_B) as u64) << 3) | idx as u64) << (4 + 4 * k);
+        }
+        Some(Topology(bits))
+    }
+}
+
+/// The placed geometry of one polygon in the frame of A's centre: vertex k at
+/// `off + r·R(θ)·u_k`, edge line k at x·m_k = h_k with m_k = R(θ)·n_k.
+struct Placed<'a> {
+    p: &'a PolygonRef<'a>,
+    off: [f64; 2],
+}
+
+impl Placed<'_> {
+    #[inline]
+    fn vertex(&self, k: usize) -> [f64; 2] {
+        let u = self.p.unit.dirs[k];
+        let (rc, rs) = (self.p.r * self.p.cs[0], self.p.r * self.p.cs[1]);
+        [self.off[0] + rc * u[0] - rs * u[1], self.off[1] + rs * u[0] + rc * u[1]]
+    }
+
+    /// Outward unit normal m_k and offset h_k of edge line k.
+    #[inline]
+    fn line(&self, k: usize) -> ([f64; 2], f64) {
+        let u = self.p.unit.normals[k];
+        let (c, s) = (self.p.cs[0], self.p.cs[1]);
+        let m = [c * u[0] - s * u[1], s * u[0] + c * u[1]];
+        (m, self.p.r * self.p.unit.apothem() + m[0] * self.off[0] + m[1] * self.off[1])
+    }
+}
+
+/// The overlap of A and B whose cycle is `topo` (module docs), computed in A's frame and
+/// summarised as the clipping's polygon is ([`SmallPoly::summarize`]); `None` where the cycle
+/// gives no polygon of positive area (the caller then clips). `out` is scratch.
+#[inline]
+pub fn overlap_from_topology(
+    a: &PolygonRef<'_>,
+    b: &PolygonRef<'_>,
+    topo: Topology,
+    out: &mut SmallPoly,
+) -> Option<Overlap> {
+    let n = topo.len();
+    if n < 3 {
+        return None;
+    }
+    let pa = Placed { p: a, off: [0.0, 0.0] };
+    let pb = Placed { p: b, off: [b.c[0] - a.c[0], b.c[1] - a.c[1]] };
+    let mut prev = topo.edge(n - 1);
+    for k in 0..n {
+        let cur = topo.edge(k);
+        out.v[k] = match (prev.0, cur.0) {
+            (false, false) => pa.vertex(cur.1),
+            (true, true) => pb.vertex(cur.1),
+            (in_b, _) => {
+                let (ea, eb) = if in_b { (cur.1, prev.1) } else { (prev.1, cur.1) };
+                let ((ma, ha), (mb, hb)) = (pa.line(ea), pb.line(eb));
+                // m_a·x = h_a and m_b·x = h_b by Cramer's rule
+                let det = ma[0] * mb[1] - ma[1] * mb[0];
+                if det == 0.0 {
+                    return None;
+                }
+                let inv = 1.0 / det;
+                [(ha * mb[1] - hb * ma[1]) * inv, (ma[0] * hb - mb[0] * ha) * inv]
+            }
+        };
+        out.o[k] = if cur.0 { OWNER_B } else { OWNER_A };
+        prev = cur;
+    }
+    out.len = n;
+    let mut o = out.summarize()?;
+    o.centroid = [o.centroid[0] + a.c[0], o.centroid[1] + a.c[1]];
+    Some(o)
+}
+
+/// δ of the module docs: a lower bound on the distance of every vertex of A from ∂B and of
+/// every vertex of B from ∂A [m] (polygons of at most [`SMALL_POLYGON`] sides; N·M dot
+/// products each way).
+pub fn topology_margin(a: &PolygonRef<'_>, b: &PolygonRef<'_>) -> f64 {
+    let pa = Placed { p: a, off: [0.0, 0.0] };
+    let pb = Placed { p: b, off: [b.c[0] - a.c[0], b.c[1] - a.c[1]] };
+    let (na, nb) = (a.unit.dirs.len(), b.unit.dirs.len());
+    let mut lines_a = [([0.0; 2], 0.0); SMALL_POLYGON];
+    let mut lines_b = [([0.0; 2], 0.0); SMALL_POLYGON];
+    for (k, l) in lines_a.iter_mut().enumerate().take(na) {
+        *l = pa.line(k);
+    }
+    for (k, l) in lines_b.iter_mut().enumerate().take(nb) {
+        *l = pb.line(k);
+    }
+    let far = |v: [f64; 2], lines: &[([f64; 2], f64)]| {
+        lines
+            .iter()
+            .map(|(m, h)| m[0] * v[0] + m[1] * v[1] - h)
+            .fold(f64::NEG_INFINITY, f64::max)
+            .abs()
+    };
+    let mut delta = f64::INFINITY;
+    for k in 0..na {
+        delta = delta.min(far(pa.vertex(k), &lines_b[..nb]));
+    }
+    for k in 0..nb {
+        delta = delta.min(far(pb.vertex(k), &lines_a[..na]));
+    }
+    delta
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::overlap::polygon_overlap_or_gap_topology;
+    use crate::geometry::{polygon_overlap, Scratch, UnitPolygon};
+    use proptest::prelude::*;
+
+    fn placed(u: &UnitPolygon, c: [f64; 2], r: f64, theta: f64) -> PolygonRef<'_> {
+        PolygonRef::new(u, c, r, theta)
+    }
+
+    #[test]
+    fn vertex_in_edge_triangle_has_three_edges_and_its_margin_is_the_depth() {
+        // two squares: A's corner (at angle 0 after θ = 0: vertex 0 on +x) pokes 1e-4 m into
+        // B's left edge
+        let sq = UnitPolygon::new(4);
+        let r = 0.005;
+        let apo = r * sq.apothem();
+        let a = placed(&sq, [0.0, 0.0], r, 0.0);
+        let b = placed(&sq, [r + apo - 1e-4, 0.0], r, std::f64::consts::FRAC_PI_4);
+        let mut s = Scratch::default();
+        let (o, topo) = polygon_overlap_or_gap_topology(&a, &b, &mut s, true, &mut Default::default()).unwrap();
+        let topo = topo.expect("a held topology");
+        assert_eq!(topo.len(), 3);
+        // the triangle of depth h = 1e-4 and half-width h (45° edges): area h²
+        assert!((o.area - 1e-8).abs() < 1e-20, "{}", o.area);
+        let m = topology_margin(&a, &b);
+        assert!((m - 1e-4).abs() < 1e-15, "{m}");
+        let f = overlap_from_topology(&a, &b, topo, &mut SmallPoly::default()).unwrap();
+        assert!((f.area - o.area).abs() < 1e-20);
+        assert!((f.centroid[0] - o.centroid[0]).abs() < 1e-16);
+        assert!((f.centroid[1] - o.centroid[1]).abs() < 1e-16);
+    }
+
+    /// A rigid motion of a polygon of radius r: translation and turn, and the bound of the
+    /// pair loop on how far any of its points moved (|t_x| + |t_y| + r|φ|).
+    fn moved<'a>(p: &PolygonRef<'a>, t: [f64; 2], phi: f64) -> (PolygonRef<'a>, f64) {
+        let q = PolygonRef::new(p.unit, [p.c[0] + t[0], p.c[1] + t[1]], p.r, p.theta + phi);
+        (q, t[0].abs() + t[1].abs() + p.r * phi.abs())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(3000))]
+
+        /// Within its certificate, the overlap from the held topology is the clipping's
+        /// (the reference, [`polygon_overlap`], on the moved pair), up to rounding.
+        #[test]
+        fn held_topology_gives_the_clipped_overlap_within_its_margin(
+            na in 3u32..=8, nb in 3u32..=8,
+            rb in 0.5f64..2.0,
+            ta in -3.2f64..3.2, tb in -3.2f64..3.2,
+            dir in -3.2f64..3.2, depth in 0.0f64..1.0,
+            use_frac in 0.0f64..0.999,
+            mx in -1.0f64..1.0, my in -1.0f64..1.0, mphi in -1.0f64..1.0, share in 0.0f64..1.0,
+        ) {
+            let (ua, ub) = (UnitPolygon::new(na), UnitPolygon::new(nb));
+            let ra = 1.0;
+            // from circumcircles touching (depth 0) to coinciding centres (depth 1), mostly
+            // shallow as contacts are
+            let d = (ra + rb) * (1.0 - depth * depth);
+            let a = placed(&ua, [0.0, 0.0], ra, ta);
+            let b = placed(&ub, [d * dir.cos(), d * dir.sin()], rb, tb);
+            let mut s = Scratch::default();
+            let Ok((_, Some(topo))) = polygon_overlap_or_gap_topology(&a, &b, &mut s, false, &mut Default::default()) else {
+                return Ok(());
+            };
+            let delta = topology_margin(&a, &b);
+            // spend a fraction of δ, shared between the two grains, on random rigid motions
+            let budget = use_frac * delta;
+            let unit = mx.abs() + my.abs() + mphi.abs();
+            prop_assume!(unit > 1e-9);
+            let scale = |r: f64, frac: f64| budget * frac / (mx.abs() + my.abs() + r * mphi.abs()).max(1e-300);
+            let (ka, kb) = (scale(ra, share), scale(rb, 1.0 - share));
+            let (a2, ta2) = moved(&a, [ka * mx, ka * my], ka * mphi);
+            let (b2, tb2) = moved(&b, [-kb * my, kb * mx], -kb * mphi);
+            prop_assert!(ta2 + tb2 <= budget * (1.0 + 1e-12) + 1e-300);
+            let reference = polygon_overlap(&a2, &b2, &mut s).expect("still in contact");
+            let fast = overlap_from_topology(&a2, &b2, topo, &mut SmallPoly::default()).expect("a polygon");
+            // the same exact polygon by other operations: a few ulp per vertex coordinate
+            // (radii ≤ 2), times the perimeter (< 8)
+            let tol = 1e-13;
+            prop_assert!((fast.area - reference.area).abs() <= tol, "area {} vs {}", fast.area, reference.area);
+            prop_assert!((fast.centroid[0] - reference.centroid[0]).abs() <= 1e-12);
+            prop_assert!((fast.centroid[1] - reference.centroid[1]).abs() <= 1e-12);
+            prop_assert_eq!(fast.points, reference.points);
+            prop_assert!((fast.width - reference.width).abs() <= 1e-12, "width {} vs {}", fast.width, reference.width);
+            match (fast.tangent, reference.tangent) {
+                (Some(t), Some(u)) => prop_assert!((t[0] - u[0]).abs() + (t[1] - u[1]).abs() <= 1e-9, "{:?} vs {:?}", t, u),
+                (None, None) => {}
+                (t, u) => prop_assert!(false, "tangent {:?} vs {:?}", t, u),
+            }
+        }
+    }
+}
