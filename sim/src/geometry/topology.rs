@@ -10,21 +10,25 @@
 //! **When it holds.** The cycle changes only when a vertex of one polygon passes through the
 //! boundary of the other: a crossing can appear, vanish or move to another edge only where it
 //! passes an end of its edge, i.e. where a vertex of one polygon lies on an edge of the other,
-//! and the in/out status of a vertex changes only on the other's boundary. So if every vertex
-//! of either polygon is at least δ from the other's boundary, and the points of A and of B move
-//! by at most T_A and T_B, the cycle is unchanged while T_A + T_B < δ (a distance to a moving
-//! set changes by at most the motion of the point plus that of the set). The bound used is
+//! and the in/out status of a vertex changes only on the other's boundary. The cycle depends
+//! on B's placement relative to A only; seen from A, a change of B's placement by Δc (its
+//! centre) and Δφ (its turn) moves every point of B by at most |Δc| + r_B·|Δφ|, and so every
+//! distance between a vertex of one polygon and the boundary of the other by at most as
+//! much. So if every vertex of either polygon is at least δ from the other's boundary, the
+//! cycle is unchanged while |Δc| + r_B·|Δφ| < δ. The bound used is
 //! δ = min over the vertices v of both polygons of |max_l s_l(v)| ([`topology_margin`]), s_l(v)
 //! being the signed distance of v from edge line l of the other polygon, positive outside:
 //! for v inside, −max_l s_l is its exact distance from the boundary; for v outside, the other
 //! polygon lies inside every edge line, so max_l s_l ≤ its distance.
 //!
-//! The pair loop ([`crate::world::pairs`]) keeps a contact's topology with δ as a certificate
-//! in the same form as the separation certificates: while the grains' path-length bounds have
-//! grown by less than δ since the full evaluation, it computes the overlap from the topology.
-//! The results then differ from the clipping's in the last bits only (other operations on the
-//! same exact polygon), and stay independent of the thread count (each pair's evaluation still
-//! depends on its own slot alone).
+//! The pair loop ([`crate::world::pairs`]) keeps a contact's topology, δ and B's placement
+//! seen from A. While the placement has moved by less than δ, it computes the overlap from the
+//! topology. The measure is the relative placement, not the grains' path lengths (as for the
+//! separation certificates): in a sheared packing neighbours move together at the flow
+//! speed, far faster than they move against each other, and a contact vibrating in place
+//! keeps its certificate. The results differ from the clipping's in the last bits only (other
+//! operations on the same exact polygon), and stay independent of the thread count (each
+//! pair's evaluation still depends on its own slot alone).
 
 use super::clip::{Overlap, SmallPoly, OWNER_A, OWNER_B, SMALL_ROOM};
 use super::overlap::{PolygonRef, SMALL_POLYGON};
@@ -230,18 +234,20 @@ mod tests {
         assert!((f.centroid[1] - o.centroid[1]).abs() < 1e-16);
     }
 
-    /// A rigid motion of a polygon of radius r: translation and turn, and the bound of the
-    /// pair loop on how far any of its points moved (|t_x| + |t_y| + r|φ|).
-    fn moved<'a>(p: &PolygonRef<'a>, t: [f64; 2], phi: f64) -> (PolygonRef<'a>, f64) {
-        let q = PolygonRef::new(p.unit, [p.c[0] + t[0], p.c[1] + t[1]], p.r, p.theta + phi);
-        (q, t[0].abs() + t[1].abs() + p.r * phi.abs())
+    /// The polygon `p` after the rigid motion x ↦ R(ψ)·x + t of the plane.
+    fn carried<'a>(p: &PolygonRef<'a>, psi: f64, t: [f64; 2]) -> PolygonRef<'a> {
+        let (s, c) = psi.sin_cos();
+        let x = [c * p.c[0] - s * p.c[1] + t[0], s * p.c[0] + c * p.c[1] + t[1]];
+        PolygonRef::new(p.unit, x, p.r, p.theta + psi)
     }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(3000))]
 
         /// Within its certificate, the overlap from the held topology is the clipping's
-        /// (the reference, [`polygon_overlap`], on the moved pair), up to rounding.
+        /// (the reference, [`polygon_overlap`], on the moved pair), up to rounding: B's
+        /// placement seen from A changed by Δc and Δφ with |Δc| + r_B·|Δφ| below the margin,
+        /// and the pair then carried anywhere by a common rigid motion (which changes nothing).
         #[test]
         fn held_topology_gives_the_clipped_overlap_within_its_margin(
             na in 3u32..=8, nb in 3u32..=8,
@@ -249,7 +255,8 @@ mod tests {
             ta in -3.2f64..3.2, tb in -3.2f64..3.2,
             dir in -3.2f64..3.2, depth in 0.0f64..1.0,
             use_frac in 0.0f64..0.999,
-            mx in -1.0f64..1.0, my in -1.0f64..1.0, mphi in -1.0f64..1.0, share in 0.0f64..1.0,
+            mx in -1.0f64..1.0, my in -1.0f64..1.0, mphi in -1.0f64..1.0,
+            psi in -3.2f64..3.2, cx in -10.0f64..10.0, cy in -10.0f64..10.0,
         ) {
             let (ua, ub) = (UnitPolygon::new(na), UnitPolygon::new(nb));
             let ra = 1.0;
@@ -263,15 +270,12 @@ mod tests {
                 return Ok(());
             };
             let delta = topology_margin(&a, &b);
-            // spend a fraction of δ, shared between the two grains, on random rigid motions
-            let budget = use_frac * delta;
-            let unit = mx.abs() + my.abs() + mphi.abs();
+            // spend a fraction of δ on a random change of B's placement
+            let unit = (mx * mx + my * my).sqrt() + rb * mphi.abs();
             prop_assume!(unit > 1e-9);
-            let scale = |r: f64, frac: f64| budget * frac / (mx.abs() + my.abs() + r * mphi.abs()).max(1e-300);
-            let (ka, kb) = (scale(ra, share), scale(rb, 1.0 - share));
-            let (a2, ta2) = moved(&a, [ka * mx, ka * my], ka * mphi);
-            let (b2, tb2) = moved(&b, [-kb * my, kb * mx], -kb * mphi);
-            prop_assert!(ta2 + tb2 <= budget * (1.0 + 1e-12) + 1e-300);
+            let k = use_frac * delta / unit;
+            let b = PolygonRef::new(&ub, [b.c[0] + k * mx, b.c[1] + k * my], rb, b.theta + k * mphi);
+            let (a2, b2) = (carried(&a, psi, [cx, cy]), carried(&b, psi, [cx, cy]));
             let reference = polygon_overlap(&a2, &b2, &mut s).expect("still in contact");
             let fast = overlap_from_topology(&a2, &b2, topo, &mut SmallPoly::default()).expect("a polygon");
             // the same exact polygon by other operations: a few ulp per vertex coordinate

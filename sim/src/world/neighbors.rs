@@ -31,18 +31,22 @@ pub struct PairSlot {
     pub sliding: bool,
     /// In contact (A > 0) in the last step.
     pub active: bool,
-    /// Certificate ([`super::pairs`]), T being the grains' path-length bounds
-    /// [`NeighborList::travel`] [m]: for a pair apart, it is known to stay apart, with nothing
-    /// to evaluate, while T_i + T_j < `clear_until`; for a pair in contact, its `topology`
-    /// holds while T_i + T_j < `clear_until`. 0 (none) when none; reset at every rebuild.
+    /// Certificate ([`super::pairs`]). For a pair apart: it is known to stay apart, with
+    /// nothing to evaluate, while T_i + T_j < `clear_until`, T being the grains' path-length
+    /// bounds [`NeighborList::travel`] [m]. For a pair in contact: its `topology` holds while
+    /// j's placement seen from i has moved its points by less than `clear_until` [m] from
+    /// `anchor`. 0 (none) when none; reset at every rebuild.
     pub clear_until: f64,
+    /// For a contact with a topology certificate: j's placement seen from i when it was
+    /// certified, R(−θ_i)(c_j − c_i) [m] and θ_j − θ_i [rad].
+    pub anchor: [f64; 3],
     /// Where the chain selection of the next evaluation starts (the vertices found by the last
     /// one; a speed-up only, see [`crate::geometry::overlap::NearestHints`]).
     pub hints: NearestHints,
     /// The edge cycle of the overlap found by the last clipping (for polygons of at most
     /// [`crate::geometry::overlap::SMALL_POLYGON`] sides; see [`crate::geometry::topology`]).
-    /// While the pair is in contact and T_i + T_j < `clear_until`, the overlap is computed from
-    /// it instead of clipped.
+    /// While the pair is in contact and its certificate (`clear_until`, `anchor`) holds, the
+    /// overlap is computed from it instead of clipped.
     pub topology: Topology,
 }
 

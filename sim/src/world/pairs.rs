@@ -26,6 +26,7 @@ use crate::contact::{characteristic_length, cundall_strack, normal_force, Materi
 /// area law needs it).
 pub const TANGENTIAL_DAMPING_RATIO: f64 = DEFAULT_TANGENTIAL_DAMPING_RATIO;
 use crate::geometry::overlap::polygon_overlap_or_gap_topology;
+use crate::geometry::angle::wrap_angle;
 use crate::geometry::topology::{overlap_from_topology, topology_margin};
 use crate::geometry::Scratch;
 
@@ -90,10 +91,45 @@ fn certify(slot: &mut PairSlot, travel: Option<&[f64]>, gap: f64, rsum: f64) {
     if let Some(t) = travel {
         let now = t[slot.i as usize] + t[slot.j as usize];
         let budget = gap * (1.0 - GAP_REL_MARGIN) - GAP_ABS_MARGIN * rsum - f64::EPSILON * now;
-        if budget > 0.0 {
-            slot.clear_until = now + budget;
-        }
+        // always written: the field may hold a contact's certificate, which means otherwise
+        slot.clear_until = if budget > 0.0 { now + budget } else { 0.0 };
     }
+}
+
+/// The placement of grain j seen from grain i: R(−θ_i)·(c_j − c_i) [m] and θ_j − θ_i [rad],
+/// with the orientation frames the polygons are placed with.
+#[inline]
+fn relative_placement(g: &Grains, i: usize, j: usize) -> [f64; 3] {
+    let (pi, pj) = (g.pos[i], g.pos[j]);
+    let (dx, dy) = (pj[0] - pi[0], pj[1] - pi[1]);
+    let (c, s) = (pi[2], pi[3]);
+    [dx * c + dy * s, dy * c - dx * s, g.theta[j] - g.theta[i]]
+}
+
+/// Keep the topology certificate of a contact of margin `delta` ([`topology_margin`]): the
+/// distance budget, less rounding allowances, in `clear_until` and the placement it holds
+/// around in `anchor` (none if no budget is left).
+#[inline]
+fn certify_topology(slot: &mut PairSlot, g: &Grains, delta: f64, rsum: f64) {
+    let budget = delta * (1.0 - GAP_REL_MARGIN) - GAP_ABS_MARGIN * rsum;
+    if budget > 0.0 {
+        slot.clear_until = budget;
+        slot.anchor = relative_placement(g, slot.i as usize, slot.j as usize);
+    } else {
+        slot.clear_until = 0.0;
+    }
+}
+
+/// Whether a contact's topology certificate still holds: in i's frame, every point of j has
+/// moved by at most |Δc| + r_j·|Δφ| since the certificate (the change of j's placement, see
+/// [`relative_placement`]), which must stay below the budget (see
+/// [`crate::geometry::topology`]).
+#[inline]
+fn topology_holds(slot: &PairSlot, g: &Grains, rj: f64) -> bool {
+    let q = relative_placement(g, slot.i as usize, slot.j as usize);
+    let room = slot.clear_until - rj * wrap_angle(q[2] - slot.anchor[2]).abs();
+    let (ex, ey) = (q[0] - slot.anchor[0], q[1] - slot.anchor[1]);
+    room > 0.0 && ex * ex + ey * ey < room * room
 }
 
 #[inline(always)]
@@ -107,17 +143,16 @@ fn evaluate(
     s: &mut Scratch,
 ) -> f64 {
     let (i, j) = (slot.i as usize, slot.j as usize);
+    let (ri, rj) = (g.radius[i], g.radius[j]);
     let held = match travel {
+        // in contact, and its topology still certainly holds
+        Some(_) if slot.active => slot.clear_until > 0.0 && topology_holds(slot, g, rj),
         Some(t) if t[i] + t[j] < slot.clear_until => {
-            if !slot.active {
-                return 0.0; // still certainly apart: the slot is open and `out` is zero
-            }
-            true // in contact, and its topology still certainly holds
+            return 0.0; // still certainly apart: the slot is open and `out` is zero
         }
         _ => false,
     };
     let (pi, pj) = (g.pos[i], g.pos[j]);
-    let (ri, rj) = (g.radius[i], g.radius[j]);
     let (dx, dy) = (pj[0] - pi[0], pj[1] - pi[1]);
     let d2 = dx * dx + dy * dy;
     if d2 >= (ri + rj) * (ri + rj) {
@@ -141,7 +176,7 @@ fn evaluate(
                     slot.clear_until = 0.0;
                     if let (Some(topo), Some(_)) = (topo, travel) {
                         slot.topology = topo;
-                        certify(slot, travel, topology_margin(&a, &b), ri + rj);
+                        certify_topology(slot, g, topology_margin(&a, &b), ri + rj);
                     }
                     o
                 }
@@ -428,17 +463,19 @@ mod tests {
         let mut s = Scratch::default();
         let (mut held, mut contacts) = (0usize, 0usize);
         for _ in 0..1500 {
-            let before: Vec<(bool, f64)> = w.nl.pairs.iter().map(|p| (p.active, p.clear_until)).collect();
+            let before: Vec<(bool, f64, [f64; 3])> =
+                w.nl.pairs.iter().map(|p| (p.active, p.clear_until, p.anchor)).collect();
             let rebuilds = w.nl.rebuilds;
             w.step().unwrap();
             if w.nl.rebuilds != rebuilds {
                 continue; // a new list: its slots are not those of `before`
             }
-            let (g, t) = (&w.grains, &w.nl.travel);
-            for (p, &(active, until)) in w.nl.pairs.iter().zip(&before) {
+            let g = &w.grains;
+            for (p, &(active, until, anchor)) in w.nl.pairs.iter().zip(&before) {
                 let (i, j) = (p.i as usize, p.j as usize);
                 contacts += p.active as usize;
-                if !(active && t[i] + t[j] < until) {
+                let was = PairSlot { clear_until: until, anchor, ..*p };
+                if !(active && until > 0.0 && topology_holds(&was, g, g.radius[j])) {
                     continue;
                 }
                 held += 1;
@@ -449,8 +486,17 @@ mod tests {
                 // perimeter (< 4r), so |ΔA| ≲ 4·r²·ε·(a few) < 1e-14·r²
                 assert!((p.area - o.area).abs() <= 1e-14 * r * r, "area {} vs {}", p.area, o.area);
                 assert!((p.p[0] - o.centroid[0]).abs() <= 1e-15 && (p.p[1] - o.centroid[1]).abs() <= 1e-15);
-                let t = o.tangent.expect("two crossing boundaries");
-                assert!((p.n[0] - t[1]).abs() <= 1e-9 && (p.n[1] + t[0]).abs() <= 1e-9, "n {:?} vs t {t:?}", p.n);
+                // n = (t_y, −t_x), or the line of centres where the chords give no tangent
+                // (e.g. four crossings joined by straight pieces)
+                let n = match o.tangent {
+                    Some(t) => [t[1], -t[0]],
+                    None => {
+                        let (dx, dy) = (g.pos[j][0] - g.pos[i][0], g.pos[j][1] - g.pos[i][1]);
+                        let d = dx.hypot(dy);
+                        [dx / d, dy / d]
+                    }
+                };
+                assert!((p.n[0] - n[0]).abs() <= 1e-9 && (p.n[1] - n[1]).abs() <= 1e-9, "n {:?} vs {n:?}", p.n);
             }
         }
         // most contact evaluations of the run took the held topology
