@@ -370,11 +370,18 @@ impl World {
                 let r = radius_c[gi];
                 let unit = &shapes_c[shape_c[gi] as usize];
                 let m = mass_c[gi];
-                for w in 0..4 {
-                    let slot = &mut ws[k][w];
+                // the grain's reach past each wall line (> 0: it may touch that wall); most
+                // grains touch none and hold no wall history, and skip the walls on one test
+                let reach = |w: usize| {
                     let (nw, _) = walls::normal(w);
+                    pos[0] * nw[0] + pos[1] * nw[1] - offsets[w] + r
+                };
+                // (a NaN reach, which `max` would drop, keeps the walls: `<=` is false for it)
+                let far = (reach(0) <= 0.0) & (reach(1) <= 0.0) & (reach(2) <= 0.0) & (reach(3) <= 0.0);
+                for w in 0..if far && held[k] == 0 { 0 } else { 4 } {
+                    let slot = &mut ws[k][w];
                     let bit = 1u8 << w;
-                    if pos[0] * nw[0] + pos[1] * nw[1] - offsets[w] + r <= 0.0 {
+                    if reach(w) <= 0.0 {
                         // only a slot that may hold something is touched (see `wall_held`)
                         if held[k] & bit != 0 {
                             *slot = walls::WallSlot::default();
