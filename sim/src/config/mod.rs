@@ -119,7 +119,8 @@ pub struct IsotropicConfig {
     /// Relaxation ends when, over the last `fluctuation_window` steps, every wall pressure
     /// stays within tol·P0 of its window mean ((max − min)/P0 ≤ tol) and every mean is within
     /// `pressure_tolerance` of P0. The paper relaxed to 1e-14 (machine precision); the
-    /// practical default is 1e-3, which the servo reaches in a few 10⁴ steps.
+    /// practical default is 1e-3 (`paper`), which its runs reached after 3.0–3.9·10⁵ steps
+    /// (0.6–0.8 s; `quick` reaches its 3e-3 after about 7·10⁴).
     pub fluctuation_tolerance: f64,
     /// Length of the relaxation window [steps].
     pub fluctuation_window: u64,
