@@ -425,6 +425,31 @@ mod tests {
         assert!(!slot.active && slot.ft == 0.0 && out == [0.0; 4]);
     }
 
+    /// `clear_until` is a distance budget for a contact and a path-length threshold for a pair
+    /// apart. A held contact that opens where the separation leaves no budget (grains just
+    /// touching) must not keep its old budget as a threshold: with T_i + T_j below it, the pair
+    /// would be skipped as "certainly apart" even after it closes again.
+    #[test]
+    fn a_contact_opening_without_a_gap_budget_drops_its_distance_budget() {
+        let p = MaterialParams::default();
+        let mut sc = Scratch::default();
+        // axis-aligned squares of half-side h, edge to edge: gap 0, no separation budget
+        let h = 0.005 * std::f64::consts::FRAC_1_SQRT_2;
+        let mut g = two(2.0 * h, 0.0);
+        // a contact with a budget of 1 mm, certified at a placement far from this one, so that
+        // its topology is not held and the full evaluation finds the pair apart
+        let mut slot = PairSlot { i: 0, j: 1, active: true, clear_until: 1e-3, anchor: [1.0, 1.0, 0.0], ..Default::default() };
+        let mut out = [0.0; 4];
+        let travel = [0.0, 0.0];
+        compute_pair_certified(&mut slot, &mut out, &g, &travel, &p, 1e-6, &mut sc);
+        assert!(!slot.active);
+        assert_eq!(slot.clear_until, 0.0, "the old budget survived as a threshold");
+        // closing again (with T unchanged, as in a test that moves grains by hand) is found
+        g.pos[1][0] -= 1e-5;
+        compute_pair_certified(&mut slot, &mut out, &g, &travel, &p, 1e-6, &mut sc);
+        assert!(slot.active && slot.area > 0.0);
+    }
+
     /// Every contact evaluated from its held topology ([`crate::geometry::topology`]) in a
     /// dense, jostling packing of all small polygons (3 to 8 sides) equals a fresh clipping of
     /// the same positions: area, force point and normal, up to rounding.
