@@ -276,7 +276,8 @@ pub fn summarize_vertices(px: &[f64], py: &[f64], po: &[u8]) -> Option<Overlap> 
     if py.len() != n || po.len() != n {
         return None;
     }
-    summarize_with(n, |k| [px[k], py[k]], |k| po[k])
+    // a label may carry its edge's index above the owner (see `super::topology`)
+    summarize_with(n, |k| [px[k], py[k]], |k| po[k] & OWNER_MASK)
 }
 
 /// [`summarize`] of the polygon of `n` vertices `vertex(k)` with outgoing-edge owners

@@ -36,7 +36,7 @@ use super::clip::{
 };
 use super::separation::{chains_gap, facing_edges_gap};
 use super::shape::UnitPolygon;
-use super::topology::{Topology, LABEL_SHIFT};
+use super::topology::{chain_margin, edge_label, topology_margin, Topology};
 use std::f64::consts::PI;
 
 /// A placed regular polygon: centre c [m], circum-radius r [m], orientation (θ, cos θ, sin θ).
@@ -286,7 +286,7 @@ fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &
             let mut k = start;
             for ((x, y), o) in xs.iter_mut().zip(ys.iter_mut()).zip(os.iter_mut()) {
                 (*x, *y) = vertex(&dirs[k]);
-                *o = owner;
+                *o = edge_label(owner, k, n);
                 k += 1;
                 if k == n {
                     k = 0;
@@ -303,7 +303,7 @@ fn build_fan(p: &PolygonRef<'_>, f: &Facing, origin: [f64; 2], owner: u8, out: &
             let mut k = start;
             for e in 0..=edges {
                 (xs[e], ys[e]) = vertex(&dirs[k]);
-                os[e] = owner;
+                os[e] = edge_label(owner, k, n);
                 k += 1;
                 if k == n {
                     k = 0;
@@ -384,8 +384,9 @@ pub fn polygon_overlap_or_gap_hinted(
 }
 
 /// [`polygon_overlap_or_gap_hinted`] that also returns the overlap's edge cycle
-/// ([`Topology`]) where the small-polygon path found one it can hold (both polygons of at
-/// most [`SMALL_POLYGON`] sides); same overlap.
+/// ([`Topology`]) and its margin δ ([`super::topology`]) where the clipping found one a
+/// topology can hold (both polygons of at most
+/// [`super::topology::MAX_HELD_SIDES`] sides); same overlap.
 #[inline]
 pub fn polygon_overlap_or_gap_topology(
     a: &PolygonRef<'_>,
@@ -393,7 +394,7 @@ pub fn polygon_overlap_or_gap_topology(
     s: &mut Scratch,
     likely_overlap: bool,
     hints: &mut NearestHints,
-) -> Result<(Overlap, Option<Topology>), f64> {
+) -> Result<(Overlap, Option<(Topology, f64)>), f64> {
     overlap_or_gap(a, b, s, likely_overlap, hints, true)
 }
 
@@ -405,7 +406,7 @@ fn overlap_or_gap(
     likely_overlap: bool,
     hints: &mut NearestHints,
     topology: bool,
-) -> Result<(Overlap, Option<Topology>), f64> {
+) -> Result<(Overlap, Option<(Topology, f64)>), f64> {
     let dx = b.c[0] - a.c[0];
     let dy = b.c[1] - a.c[1];
     let d2 = dx * dx + dy * dy;
@@ -434,10 +435,10 @@ fn overlap_or_gap(
     }
     if a.unit.dirs.len() <= SMALL_POLYGON && b.unit.dirs.len() <= SMALL_POLYGON {
         if let Some(r) = small_overlap(a, &fa, b, &fb, &mut s.small, topology) {
-            return r;
+            return r.map(|(o, t)| (o, t.map(|t| (t, topology_margin(a, b)))));
         }
     }
-    clip_overlap(a, &fa, b, &fb, s).map(|o| (o, None))
+    clip_overlap(a, &fa, b, &fb, s, topology).map(|(o, t)| (o, t.map(|t| (t, chain_margin(a, &fa, b, &fb)))))
 }
 
 /// Vertices of the whole polygon `p` relative to `origin`, labelled `owner`, in the order of
@@ -453,7 +454,7 @@ fn place_small(p: &PolygonRef<'_>, nearest: usize, origin: [f64; 2], owner: u8, 
         let u = dirs[k];
         out.v[e] = [ox + rc * u[0] - rs * u[1], oy + rs * u[0] + rc * u[1]];
         // the outgoing edge of vertex k is edge k: its index rides in the label
-        out.o[e] = owner | ((k as u8) << LABEL_SHIFT);
+        out.o[e] = edge_label(owner, k, n);
         k += 1;
         if k == n {
             k = 0;
@@ -516,7 +517,7 @@ fn small_overlap(
         if cur.len > SMALL_ROOM / 2 {
             return None;
         }
-        if clip_small(cur, p0, p1, OWNER_B | ((k_line as u8) << LABEL_SHIFT), nxt) {
+        if clip_small(cur, p0, p1, edge_label(OWNER_B, k_line, m), nxt) {
             std::mem::swap(&mut cur, &mut nxt);
             if cur.len < 3 {
                 return Some(Err(chains_gap(a, fa, b, fb)));
@@ -543,7 +544,8 @@ fn clip_overlap(
     b: &PolygonRef<'_>,
     fb: &Facing,
     s: &mut Scratch,
-) -> Result<Overlap, f64> {
+    topology: bool,
+) -> Result<(Overlap, Option<Topology>), f64> {
     let (fa, fb) = (*fa, *fb);
     let [w0, w1] = &mut s.work;
     build_fan(a, &fa, a.c, OWNER_A, w0);
@@ -576,7 +578,12 @@ fn clip_overlap(
         return Err(chains_gap(a, &fa, b, &fb));
     };
     o.centroid = [o.centroid[0] + a.c[0], o.centroid[1] + a.c[1]];
-    Ok(o)
+    let topo = if topology {
+        Topology::of_labels(cur.len, |k| cur.o[k], a.unit.dirs.len(), b.unit.dirs.len())
+    } else {
+        None
+    };
+    Ok((o, topo))
 }
 
 #[cfg(test)]
@@ -600,7 +607,7 @@ mod tests {
         if reach <= d {
             return Err(d - reach);
         }
-        clip_overlap(a, &fa, b, &fb, s)
+        clip_overlap(a, &fa, b, &fb, s, false).map(|(o, _)| o)
     }
 
     proptest! {

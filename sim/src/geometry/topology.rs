@@ -31,20 +31,34 @@
 //! pair's evaluation still depends on its own slot alone).
 
 use super::clip::{Overlap, SmallPoly, OWNER_A, OWNER_B, SMALL_ROOM};
-use super::overlap::{PolygonRef, SMALL_POLYGON};
+use super::overlap::{Chain, Facing, PolygonRef, SMALL_POLYGON};
 
-/// Bits of an edge index in a [`SmallPoly`] label (`owner | index << LABEL_SHIFT`) and in a
+/// Bits of an edge index in a clipping label (`owner | index << LABEL_SHIFT`) and in a
 /// [`Topology`] entry.
 pub const LABEL_SHIFT: u32 = 2;
-/// The owner part of a [`SmallPoly`] label.
+/// The owner part of a clipping label.
 pub const OWNER_MASK: u8 = (1 << LABEL_SHIFT) - 1;
-/// Most edges a [`Topology`] holds (4 bits each after a 4-bit length in a u64).
-pub const TOPOLOGY_ROOM: usize = 15;
+/// Polygons of at most this many sides carry their edge indices in the clipping labels (a u8
+/// holds 6 bits of index above the 2-bit owner), and so can have their topology held.
+pub const MAX_HELD_SIDES: usize = 64;
+/// Most edges a [`Topology`] holds (7 bits each after a 4-bit length in a u64).
+pub const TOPOLOGY_ROOM: usize = 8;
 
-/// The edge cycle of an overlap polygon of two polygons of at most [`SMALL_POLYGON`] sides, in
-/// a u64: bits 0–3 the number of edges n (0: none), then per edge 4 bits, bit 3 set for an
-/// edge of B and bits 0–2 its index (edge k runs from vertex k to k + 1), in the polygon's
-/// counter-clockwise order.
+/// The clipping label of edge `k` of an `n`-gon owned by `owner`: the index rides above the
+/// owner where it fits ([`MAX_HELD_SIDES`]).
+#[inline]
+pub fn edge_label(owner: u8, k: usize, n: usize) -> u8 {
+    if n <= MAX_HELD_SIDES {
+        owner | ((k as u8) << LABEL_SHIFT)
+    } else {
+        owner
+    }
+}
+
+/// The edge cycle of an overlap polygon of two polygons of at most [`MAX_HELD_SIDES`] sides,
+/// in a u64: bits 0–3 the number of edges n (0: none, at most [`TOPOLOGY_ROOM`]), then per
+/// edge 7 bits, bit 6 set for an edge of B and bits 0–5 its index (edge k runs from vertex k
+/// to k + 1), in the polygon's counter-clockwise order.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Topology(pub u64);
 
@@ -64,23 +78,22 @@ impl Topology {
     /// Edge `k`: (is an edge of B, index).
     #[inline]
     fn edge(self, k: usize) -> (bool, usize) {
-        let e = (self.0 >> (4 + 4 * k)) & 0xf;
-        (e & 8 != 0, (e & 7) as usize)
+        let e = (self.0 >> (4 + 7 * k)) & 0x7f;
+        (e & 0x40 != 0, (e & 0x3f) as usize)
     }
 
-    /// The cycle of the clipped polygon `p`, whose labels carry the edge indices (`owner |
-    /// index << LABEL_SHIFT`, see [`super::overlap`]), if it is one a topology can hold: at
-    /// most [`TOPOLOGY_ROOM`] edges, of A and B only, and consecutive edges of one polygon
-    /// adjacent on it (a rounding-degenerate clip, e.g. a repeated vertex, is not held).
-    /// `na`, `nb`: the sides of A and B.
-    pub fn of_clipped(p: &SmallPoly, na: usize, nb: usize) -> Option<Topology> {
-        let n = p.len;
-        if !(3..=TOPOLOGY_ROOM).contains(&n) || na > SMALL_POLYGON || nb > SMALL_POLYGON {
+    /// The cycle of a clipped polygon of `n` vertices whose labels `label(k)` carry the edge
+    /// indices (`owner | index << LABEL_SHIFT`, see [`super::overlap`]), if it is one a
+    /// topology can hold: at most [`TOPOLOGY_ROOM`] edges, of A and B only (no fan radius),
+    /// and consecutive edges of one polygon adjacent on it (a rounding-degenerate clip, e.g. a
+    /// repeated vertex, is not held). `na`, `nb`: the sides of A and B.
+    pub fn of_labels(n: usize, label: impl Fn(usize) -> u8, na: usize, nb: usize) -> Option<Topology> {
+        if !(3..=TOPOLOGY_ROOM).contains(&n) || na > MAX_HELD_SIDES || nb > MAX_HELD_SIDES {
             return None;
         }
         let mut bits = n as u64;
         let entry = |k: usize| {
-            let o = p.o[k % SMALL_ROOM];
+            let o = label(k);
             (o & OWNER_MASK, (o >> LABEL_SHIFT) as usize)
         };
         for k in 0..n {
@@ -94,9 +107,14 @@ impl Topology {
             if idx >= sides || (owner == prev_owner && (prev_idx + 1) % sides != idx) {
                 return None;
             }
-            bits |= ((((owner == OWNER_B) as u64) << 3) | idx as u64) << (4 + 4 * k);
+            bits |= ((((owner == OWNER_B) as u64) << 6) | idx as u64) << (4 + 7 * k);
         }
         Some(Topology(bits))
+    }
+
+    /// [`Topology::of_labels`] of a polygon clipped on the fixed buffers.
+    pub fn of_clipped(p: &SmallPoly, na: usize, nb: usize) -> Option<Topology> {
+        Topology::of_labels(p.len, |k| p.o[k % SMALL_ROOM], na, nb)
     }
 }
 
@@ -169,12 +187,15 @@ pub fn overlap_from_topology(
 }
 
 /// δ of the module docs: a lower bound on the distance of every vertex of A from ∂B and of
-/// every vertex of B from ∂A [m] (polygons of at most [`SMALL_POLYGON`] sides; N·M dot
-/// products each way).
+/// every vertex of B from ∂A [m]. For polygons of at most [`SMALL_POLYGON`] sides every
+/// vertex is tested against every edge line; otherwise [`local_margin`].
 pub fn topology_margin(a: &PolygonRef<'_>, b: &PolygonRef<'_>) -> f64 {
+    let (na, nb) = (a.unit.dirs.len(), b.unit.dirs.len());
+    if na > SMALL_POLYGON || nb > SMALL_POLYGON {
+        return local_margin(a, b);
+    }
     let pa = Placed { p: a, off: [0.0, 0.0] };
     let pb = Placed { p: b, off: [b.c[0] - a.c[0], b.c[1] - a.c[1]] };
-    let (na, nb) = (a.unit.dirs.len(), b.unit.dirs.len());
     let mut lines_a = [([0.0; 2], 0.0); SMALL_POLYGON];
     let mut lines_b = [([0.0; 2], 0.0); SMALL_POLYGON];
     for (k, l) in lines_a.iter_mut().enumerate().take(na) {
@@ -200,6 +221,107 @@ pub fn topology_margin(a: &PolygonRef<'_>, b: &PolygonRef<'_>) -> f64 {
     delta
 }
 
+/// [`topology_margin`] of polygons whose facing chains are known: each chain's vertices
+/// against the other polygon's boundary (as in [`local_margin`], the edge line found by a
+/// climb), and the vertices beyond a chain by their distance from the other's circumcircle.
+/// A vertex of P outside its chain's window lies outside Q's circumcircle, and along P's
+/// circumcircle |v − c_Q|² = r_P² + d² − 2·r_P·d·(u·d̂) grows as u·d̂ falls away from the
+/// window, so the vertex just beyond each end of the chain bounds all the others there.
+/// Falls back to [`local_margin`] where a chain is the whole polygon.
+pub fn chain_margin(a: &PolygonRef<'_>, fa: &Facing, b: &PolygonRef<'_>, fb: &Facing) -> f64 {
+    match (side_margin(a, fa, b, fb), side_margin(b, fb, a, fa)) {
+        (Some(x), Some(y)) => x.min(y),
+        _ => local_margin(a, b),
+    }
+}
+
+/// The vertices of p's chain and the two just beyond it against q ([`chain_margin`]); `None`
+/// where p's chain is the whole polygon or a vertex beyond it is not outside q's circumcircle.
+fn side_margin(p: &PolygonRef<'_>, fp: &Facing, q: &PolygonRef<'_>, fq: &Facing) -> Option<f64> {
+    let Chain::Range { start, edges } = fp.chain else {
+        return None;
+    };
+    let (n, nq) = (p.unit.dirs.len(), q.unit.dirs.len());
+    let pp = Placed { p, off: [0.0, 0.0] };
+    let qq = Placed { p: q, off: [q.c[0] - p.c[0], q.c[1] - p.c[1]] };
+    let side = |l: usize, v: [f64; 2]| {
+        let (m, h) = qq.line(l);
+        m[0] * v[0] + m[1] * v[1] - h
+    };
+    // s_l(v) = |v − c_q|·cos(∠m_l − ∠(v − c_q)) − h is unimodal in l: climb to its maximum,
+    // from the edge at q's vertex facing p (then from the last vertex's)
+    let mut l = fq.nearest.min(nq - 1);
+    let mut delta = f64::INFINITY;
+    for e in 0..=edges {
+        let v = pp.vertex((start + e) % n);
+        let mut best = side(l, v);
+        loop {
+            let up = if l + 1 == nq { 0 } else { l + 1 };
+            let su = side(up, v);
+            if su <= best {
+                break;
+            }
+            (l, best) = (up, su);
+        }
+        loop {
+            let down = if l == 0 { nq - 1 } else { l - 1 };
+            let sd = side(down, v);
+            if sd <= best {
+                break;
+            }
+            (l, best) = (down, sd);
+        }
+        delta = delta.min(best.abs());
+    }
+    for k in [(start + n - 1) % n, (start + edges + 1) % n] {
+        let v = pp.vertex(k);
+        let w = [v[0] - qq.off[0], v[1] - qq.off[1]];
+        let gap = (w[0] * w[0] + w[1] * w[1]).sqrt() - q.r;
+        if !(gap > 0.0) {
+            return None;
+        }
+        delta = delta.min(gap);
+    }
+    Some(delta)
+}
+
+/// [`topology_margin`] for many-sided polygons, without the N·M tests. For a regular polygon
+/// Q with centre c, max_l s_l(v) = |v − c|·max_l cos∠(v − c, m_l) − h is reached at the edge
+/// whose normal is closest in angle to v − c: that edge and its two neighbours (against an
+/// angle off by rounding) give it exactly. A vertex v with |v − c| ≥ r_Q + δ is at least δ
+/// from Q (Q lies in its circumcircle) and is skipped once δ is below that.
+fn local_margin(a: &PolygonRef<'_>, b: &PolygonRef<'_>) -> f64 {
+    let mut delta = f64::INFINITY;
+    // vertices of `p` against the edge lines of `q`, both relative to p's centre
+    let mut pass = |p: &PolygonRef<'_>, q: &PolygonRef<'_>| {
+        let pp = Placed { p, off: [0.0, 0.0] };
+        let qq = Placed { p: q, off: [q.c[0] - p.c[0], q.c[1] - p.c[1]] };
+        let nq = q.unit.dirs.len();
+        let pitch = std::f64::consts::TAU / nq as f64;
+        for k in 0..p.unit.dirs.len() {
+            let v = pp.vertex(k);
+            let w = [v[0] - qq.off[0], v[1] - qq.off[1]];
+            let d2 = w[0] * w[0] + w[1] * w[1];
+            let reach = q.r + delta;
+            if d2 >= reach * reach {
+                continue;
+            }
+            // normal k of q points at angle θ_q + (k + ½)·pitch
+            let psi = w[1].atan2(w[0]) - q.theta;
+            let c = ((psi / pitch - 0.5).round() as i64).rem_euclid(nq as i64) as usize;
+            let mut top = f64::NEG_INFINITY;
+            for l in [c + nq - 1, c, c + 1] {
+                let (m, h) = qq.line(l % nq);
+                top = top.max(m[0] * v[0] + m[1] * v[1] - h);
+            }
+            delta = delta.min(top.abs());
+        }
+    };
+    pass(a, b);
+    pass(b, a);
+    delta
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -221,8 +343,9 @@ mod tests {
         let a = placed(&sq, [0.0, 0.0], r, 0.0);
         let b = placed(&sq, [r + apo - 1e-4, 0.0], r, std::f64::consts::FRAC_PI_4);
         let mut s = Scratch::default();
-        let (o, topo) = polygon_overlap_or_gap_topology(&a, &b, &mut s, true, &mut Default::default()).unwrap();
-        let topo = topo.expect("a held topology");
+        let (o, held) = polygon_overlap_or_gap_topology(&a, &b, &mut s, true, &mut Default::default()).unwrap();
+        let (topo, delta) = held.expect("a held topology");
+        assert_eq!(delta, topology_margin(&a, &b));
         assert_eq!(topo.len(), 3);
         // the triangle of depth h = 1e-4 and half-width h (45° edges): area h²
         assert!((o.area - 1e-8).abs() < 1e-20, "{}", o.area);
@@ -242,7 +365,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(3000))]
+        #![proptest_config(ProptestConfig::with_cases(6000))]
 
         /// Within its certificate, the overlap from the held topology is the clipping's
         /// (the reference, [`polygon_overlap`], on the moved pair), up to rounding: B's
@@ -250,7 +373,8 @@ mod tests {
         /// and the pair then carried anywhere by a common rigid motion (which changes nothing).
         #[test]
         fn held_topology_gives_the_clipped_overlap_within_its_margin(
-            na in 3u32..=8, nb in 3u32..=8,
+            na in prop_oneof![3u32..=8, Just(13u32), Just(64u32)],
+            nb in prop_oneof![3u32..=8, Just(13u32), Just(64u32), Just(128u32)],
             rb in 0.5f64..2.0,
             ta in -3.2f64..3.2, tb in -3.2f64..3.2,
             dir in -3.2f64..3.2, depth in 0.0f64..1.0,
@@ -266,10 +390,11 @@ mod tests {
             let a = placed(&ua, [0.0, 0.0], ra, ta);
             let b = placed(&ub, [d * dir.cos(), d * dir.sin()], rb, tb);
             let mut s = Scratch::default();
-            let Ok((_, Some(topo))) = polygon_overlap_or_gap_topology(&a, &b, &mut s, false, &mut Default::default()) else {
+            let Ok((_, Some((topo, delta)))) = polygon_overlap_or_gap_topology(&a, &b, &mut s, false, &mut Default::default()) else {
                 return Ok(());
             };
-            let delta = topology_margin(&a, &b);
+            // the margin from the chains is a lower bound of the one from every vertex
+            prop_assert!(delta <= topology_margin(&a, &b) * (1.0 + 1e-12) + 1e-15);
             // spend a fraction of δ on a random change of B's placement
             let unit = (mx * mx + my * my).sqrt() + rb * mphi.abs();
             prop_assume!(unit > 1e-9);

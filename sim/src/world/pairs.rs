@@ -27,7 +27,7 @@ use crate::contact::{characteristic_length, cundall_strack, normal_force, Materi
 pub const TANGENTIAL_DAMPING_RATIO: f64 = DEFAULT_TANGENTIAL_DAMPING_RATIO;
 use crate::geometry::overlap::polygon_overlap_or_gap_topology;
 use crate::geometry::angle::wrap_angle;
-use crate::geometry::topology::{overlap_from_topology, topology_margin};
+use crate::geometry::topology::overlap_from_topology;
 use crate::geometry::Scratch;
 
 /// Mark a pair as not in contact and drop its history.
@@ -172,11 +172,11 @@ fn evaluate(
             // a contact of the last step almost always persists: skip the separation
             // pre-test for it
             match polygon_overlap_or_gap_topology(&a, &b, s, slot.active, &mut slot.hints) {
-                Ok((o, topo)) => {
+                Ok((o, held)) => {
                     slot.clear_until = 0.0;
-                    if let (Some(topo), Some(_)) = (topo, travel) {
+                    if let (Some((topo, delta)), Some(_)) = (held, travel) {
                         slot.topology = topo;
-                        certify_topology(slot, g, topology_margin(&a, &b), ri + rj);
+                        certify_topology(slot, g, delta, ri + rj);
                     }
                     o
                 }
@@ -451,7 +451,7 @@ mod tests {
     }
 
     /// Every contact evaluated from its held topology ([`crate::geometry::topology`]) in a
-    /// dense, jostling packing of all small polygons (3 to 8 sides) equals a fresh clipping of
+    /// dense, jostling packing of polygons of 3 to 8, 13 and 64 sides equals a fresh clipping of
     /// the same positions: area, force point and normal, up to rounding.
     #[test]
     fn held_topologies_match_a_fresh_clipping_in_a_moving_packing() {
@@ -465,9 +465,11 @@ mod tests {
         let mut init = Vec::new();
         for row in 0..rows {
             for col in 0..cols {
+                let sides = [3, 4, 5, 6, 7, 8, 13, 64][rng.random_range(0..8)];
                 init.push(GrainInit {
-                    sides: rng.random_range(3..=8),
-                    radius: r,
+                    sides,
+                    // round grains somewhat smaller: their circumcircles are nearly filled
+                    radius: if sides > 8 { 0.955 * r } else { r },
                     x: (col as f64 + 0.5 + 0.5 * (row % 2) as f64) * pitch,
                     y: (row as f64 + 0.5) * pitch * 0.87,
                     angle: rng.random_range(-3.2..3.2),
