@@ -6,7 +6,7 @@
 //!   overlap polygon (area A, centroid P, boundary intersection points, tangent t).
 //! * [`overlap`]: polygon–polygon overlap restricted to the local edge chains (no O(N²) loop).
 //! * [`separation`]: separating-axis rejection on the edges facing the other polygon.
-//! * [`topology`]: the edge cycle of a small overlap, computed from again without clipping
+//! * [`topology`]: the edge cycle of an overlap, computed from again without clipping
 //!   while a certificate says it holds.
 //! * [`halfplane`]: polygon–wall (half-plane) overlap.
 //! * [`naive`]: the O(N·M) full-polygon reference used by the tests.

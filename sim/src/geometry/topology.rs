@@ -1,4 +1,4 @@
-//! The combinatorial form of a small overlap, and how long it is certain to last.
+//! The combinatorial form of an overlap, and how long it is certain to last.
 //!
 //! The boundary of A ∩ B (A, B convex) is a cycle of edges, each lying on an edge of A or of
 //! B. Its vertices are where consecutive edges meet: a vertex of A (two consecutive edges of
@@ -188,7 +188,7 @@ pub fn overlap_from_topology(
 
 /// δ of the module docs: a lower bound on the distance of every vertex of A from ∂B and of
 /// every vertex of B from ∂A [m]. For polygons of at most [`SMALL_POLYGON`] sides every
-/// vertex is tested against every edge line; otherwise [`local_margin`].
+/// vertex is tested against every edge line; otherwise `local_margin`.
 pub fn topology_margin(a: &PolygonRef<'_>, b: &PolygonRef<'_>) -> f64 {
     let (na, nb) = (a.unit.dirs.len(), b.unit.dirs.len());
     if na > SMALL_POLYGON || nb > SMALL_POLYGON {
@@ -222,12 +222,12 @@ pub fn topology_margin(a: &PolygonRef<'_>, b: &PolygonRef<'_>) -> f64 {
 }
 
 /// [`topology_margin`] of polygons whose facing chains are known: each chain's vertices
-/// against the other polygon's boundary (as in [`local_margin`], the edge line found by a
+/// against the other polygon's boundary (as in `local_margin`, the edge line found by a
 /// climb), and the vertices beyond a chain by their distance from the other's circumcircle.
 /// A vertex of P outside its chain's window lies outside Q's circumcircle, and along P's
 /// circumcircle |v − c_Q|² = r_P² + d² − 2·r_P·d·(u·d̂) grows as u·d̂ falls away from the
 /// window, so the vertex just beyond each end of the chain bounds all the others there.
-/// Falls back to [`local_margin`] where a chain is the whole polygon.
+/// Falls back to `local_margin` where a chain is the whole polygon.
 pub fn chain_margin(a: &PolygonRef<'_>, fa: &Facing, b: &PolygonRef<'_>, fb: &Facing) -> f64 {
     match (side_margin(a, fa, b, fb), side_margin(b, fb, a, fa)) {
         (Some(x), Some(y)) => x.min(y),

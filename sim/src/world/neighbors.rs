@@ -44,7 +44,7 @@ pub struct PairSlot {
     /// one; a speed-up only, see [`crate::geometry::overlap::NearestHints`]).
     pub hints: NearestHints,
     /// The edge cycle of the overlap found by the last clipping (for polygons of at most
-    /// [`crate::geometry::overlap::SMALL_POLYGON`] sides; see [`crate::geometry::topology`]).
+    /// [`crate::geometry::topology::MAX_HELD_SIDES`] sides; see [`crate::geometry::topology`]).
     /// While the pair is in contact and its certificate (`clear_until`, `anchor`) holds, the
     /// overlap is computed from it instead of clipped.
     pub topology: Topology,

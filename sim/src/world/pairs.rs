@@ -11,9 +11,10 @@
 //! Two certificates, both in [`PairSlot::clear_until`], spare most evaluations the clipping:
 //! a pair found apart is skipped while its grains cannot have closed the gap
 //! ([`compute_pair_certified`]), and a contact of two polygons of at most
-//! [`crate::geometry::overlap::SMALL_POLYGON`] sides keeps the edge cycle of its overlap while
-//! no vertex can have reached the other polygon's boundary, and its overlap is computed from
-//! that cycle ([`crate::geometry::topology`]). On the settled hexagon pile of the benchmark
+//! [`crate::geometry::topology::MAX_HELD_SIDES`] sides keeps the edge cycle of its overlap
+//! (of at most [`crate::geometry::topology::TOPOLOGY_ROOM`] edges) while no vertex can have
+//! reached the other polygon's boundary, and its overlap is computed from that cycle
+//! ([`crate::geometry::topology`]). On the settled hexagon and 64-gon piles of the benchmark
 //! that replaces the chain selection and the clipping of most contacts by two line crossings.
 
 use super::grains::Grains;
