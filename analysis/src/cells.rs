@@ -1,7 +1,7 @@
 //! Step 4 — cells: the faces of the planar contact network.
 //!
 //! Every half-edge of [`Network`] lies on exactly one face; following
-//! [`Network::next_in_face`] from an unvisited half-edge traces one *boundary walk*. A walk's
+//! [`Network::next`] from an unvisited half-edge traces one *boundary walk*. A walk's
 //! polygon has as vertices the points of its half-edges (contact points, and box corners for
 //! corner edges), in order; between two consecutive half-edges u→v→w the walk passes grain v,
 //! which lies between the contact points of u–v and v–w.
@@ -101,7 +101,9 @@ impl Faces {
         let h = net.half_edges();
         let mut face_of = vec![u32::MAX; h];
         let mut off = Vec::with_capacity(h / 3 + 8);
-        let mut he = Vec::with_capacity(h);
+        // every half-edge lies on exactly one walk (`next` is a permutation): h entries in all
+        let mut he = vec![0u32; h];
+        let mut len = 0;
         let mut kind = Vec::with_capacity(h / 3 + 8);
         let mut order = Vec::with_capacity(h / 3 + 8);
         let mut signed_area = Vec::with_capacity(h / 3 + 8);
@@ -116,10 +118,9 @@ impl Faces {
                 continue;
             }
             let w = kind.len() as u32;
-            let first = he.len();
+            let first = len;
             let mut e = start;
             let mut walls = 0usize;
-            let mut grains = 0u32;
             let mut a2 = 0.0;
             let (mut sx, mut sy) = (0.0, 0.0);
             let (x0, y0) = (net.px[start], net.py[start]);
@@ -127,13 +128,10 @@ impl Faces {
             let (mut xe, mut ye) = (x0, y0);
             loop {
                 face_of[e] = w;
-                he.push(e as u32);
-                if e >= wall_edges {
-                    walls += 1;
-                } else {
-                    grains += 1;
-                }
-                let nx = net.next_in_face(e);
+                he[len] = e as u32;
+                len += 1;
+                walls += usize::from(e >= wall_edges);
+                let nx = net.next[e] as usize;
                 let (xn, yn) = (net.px[nx], net.py[nx]);
                 sx += xe;
                 sy += ye;
@@ -144,6 +142,7 @@ impl Faces {
                     break;
                 }
             }
+            let grains = (len - first - walls) as u32;
             let k = if walls > 0 {
                 if grains > 0 { FaceKind::Wall } else { FaceKind::Outer }
             } else if a2 > 0.0 {
@@ -153,15 +152,15 @@ impl Faces {
             };
             let mut fl = 0u16;
             if k == FaceKind::Interior {
-                fl = simple.flags(net, &he[first..], w);
+                fl = simple.flags(net, &he[first..len], w);
             }
             kind.push(k);
             order.push(grains);
             signed_area.push(0.5 * a2);
             flags.push(fl);
-            let len = (he.len() - first) as f64;
-            mean.push([sx / len, sy / len]);
-            off.push(he.len() as u32);
+            let steps = (len - first) as f64;
+            mean.push([sx / steps, sy / steps]);
+            off.push(len as u32);
         }
         Faces { off, he, kind, order, signed_area, flags, mean, face_of }
     }

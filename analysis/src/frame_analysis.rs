@@ -52,15 +52,24 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
             }
         }
     }
-    // cell stresses
-    let mut cells = CellColumns::with_capacity(faces.len());
+    // cell stresses: the columns are sized first (interior cells, their vertices) and written
+    // by index
+    let (mut nc, mut nvert) = (0usize, 0usize);
+    for w in 0..faces.len() {
+        if faces.kind[w] == FaceKind::Interior {
+            nc += 1;
+            nvert += (faces.off[w + 1] - faces.off[w]) as usize;
+        }
+    }
+    let mut cells = CellColumns::zeroed(nc, nvert);
     let mut k_counts = [0u32; K_BINS];
     let mut non_simple = 0u32;
     // the cells' vertices in f64 for the ellipse fits, gathered here with the f32 table copies
     // (aligned with `cells.voff`) so the ellipse loop does not walk the faces again
-    let mut vx: Vec<f64> = Vec::with_capacity(faces.he.len());
-    let mut vy: Vec<f64> = Vec::with_capacity(faces.he.len());
-    cells.voff.push(0);
+    let mut vx = vec![0.0f64; nvert];
+    let mut vy = vec![0.0f64; nvert];
+    let mut c = 0;
+    let mut vo = 0;
     for w in 0..faces.len() {
         if faces.kind[w] != FaceKind::Interior {
             continue;
@@ -70,9 +79,8 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
         let (mut ws, mut s) = (0.0, [0.0f64; 3]);
         let mut area = 0.0;
         let mut flags = faces.flags[w];
-        for (i, &e) in walk.iter().enumerate() {
+        for (&e, &apc) in walk.iter().zip(&q.a_pc[base..base + walk.len()]) {
             let g = net.from[e as usize] as usize;
-            let apc = q.a_pc[base + i];
             area += apc;
             if q.touches_outer[g] {
                 flags |= INCOMPLETE_AREA;
@@ -86,33 +94,33 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
                 s[a] += wt * gsig[g][a];
             }
         }
-        let s = [s[0] / ws, s[1] / ws, s[2] / ws];
         let k = walk.len();
         if flags & NON_SIMPLE != 0 {
             non_simple += 1;
         } else {
             k_counts[k.clamp(3, K_MAX) - 3] += 1;
         }
-        cells.k.push(k as u32);
-        cells.area.push(area);
-        cells.polygon_area.push(faces.signed_area[w]);
-        cells.cx.push(q.cx[w]);
-        cells.cy.push(q.cy[w]);
-        cells.flags.push(flags);
-        for &e in walk {
+        cells.k[c] = k as u32;
+        cells.area[c] = area;
+        cells.polygon_area[c] = faces.signed_area[w];
+        cells.cx[c] = q.cx[w];
+        cells.cy[c] = q.cy[w];
+        cells.flags[c] = flags;
+        let verts = vo..vo + k;
+        for ((((&e, x64), y64), x32), y32) in walk.iter().zip(&mut vx[verts.clone()]).zip(&mut vy[verts.clone()]).zip(&mut cells.vx[verts.clone()]).zip(&mut cells.vy[verts]) {
             let (x, y) = (net.px[e as usize], net.py[e as usize]);
-            vx.push(x);
-            vy.push(y);
-            cells.vx.push(x as f32);
-            cells.vy.push(y as f32);
+            (*x64, *y64) = (x, y);
+            (*x32, *y32) = (x as f32, y as f32);
         }
-        cells.voff.push(cells.vx.len() as u32);
-        cells.sxx.push(s[0]);
-        cells.sxy.push(s[1]);
-        cells.syy.push(s[2]);
+        vo += k;
+        cells.voff[c + 1] = vo as u32;
+        cells.sxx[c] = s[0] / ws;
+        cells.sxy[c] = s[1] / ws;
+        cells.syy[c] = s[2] / ws;
+        c += 1;
     }
     times.stress += t.lap();
-    for c in 0..cells.len() {
+    for c in 0..nc {
         let pr = principal([cells.sxx[c], cells.sxy[c], cells.syy[c]]);
         let r = cells.voff[c] as usize..cells.voff[c + 1] as usize;
         let el = ellipse::fit(&vx[r.clone()], &vy[r], cells.cx[c], cells.cy[c]);
@@ -122,19 +130,19 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
             flags |= TENSILE;
         }
         cells.flags[c] = flags;
-        cells.s1.push(pr.s1);
-        cells.s2.push(pr.s2);
-        cells.p.push(pr.p);
-        cells.h.push(pr.h);
-        cells.ratio.push(pr.ratio);
-        cells.theta_s.push(pr.theta_deg);
-        cells.alpha.push(el.alpha);
-        cells.theta_c.push(el.theta_deg);
-        cells.ell_a.push(el.a);
-        cells.ell_b.push(el.b);
-        cells.dtheta.push(o.dtheta_deg);
-        cells.tau.push(o.tau);
-        cells.tau_over_p.push(o.tau_over_p);
+        cells.s1[c] = pr.s1;
+        cells.s2[c] = pr.s2;
+        cells.p[c] = pr.p;
+        cells.h[c] = pr.h;
+        cells.ratio[c] = pr.ratio;
+        cells.theta_s[c] = pr.theta_deg;
+        cells.alpha[c] = el.alpha;
+        cells.theta_c[c] = el.theta_deg;
+        cells.ell_a[c] = el.a;
+        cells.ell_b[c] = el.b;
+        cells.dtheta[c] = o.dtheta_deg;
+        cells.tau[c] = o.tau;
+        cells.tau_over_p[c] = o.tau_over_p;
     }
     times.ellipse += t.lap();
 

@@ -129,15 +129,16 @@ pub struct CellColumns {
 }
 
 impl CellColumns {
-    /// Empty columns with room for `n` cells.
-    pub fn with_capacity(n: usize) -> Self {
-        fn c<T>(n: usize) -> Vec<T> {
-            Vec::with_capacity(n)
+    /// Columns of `n` cells with `vertices` polygon vertices in all, zero-filled, for the
+    /// analysis to write cell by cell (by index: no capacity check per value).
+    pub fn zeroed(n: usize, vertices: usize) -> Self {
+        fn z<T: Clone + Default>(n: usize) -> Vec<T> {
+            vec![T::default(); n]
         }
         CellColumns {
-            k: c(n), area: c(n), polygon_area: c(n), cx: c(n), cy: c(n), sxx: c(n), sxy: c(n), syy: c(n), s1: c(n), s2: c(n),
-            p: c(n), h: c(n), ratio: c(n), theta_s: c(n), alpha: c(n), theta_c: c(n), ell_a: c(n), ell_b: c(n), dtheta: c(n),
-            tau: c(n), tau_over_p: c(n), flags: c(n), voff: c(n + 1), vx: c(5 * n), vy: c(5 * n),
+            k: z(n), area: z(n), polygon_area: z(n), cx: z(n), cy: z(n), sxx: z(n), sxy: z(n), syy: z(n), s1: z(n), s2: z(n),
+            p: z(n), h: z(n), ratio: z(n), theta_s: z(n), alpha: z(n), theta_c: z(n), ell_a: z(n), ell_b: z(n), dtheta: z(n),
+            tau: z(n), tau_over_p: z(n), flags: z(n), voff: z(n + 1), vx: z(vertices), vy: z(vertices),
         }
     }
     /// Number of cells.

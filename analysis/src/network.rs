@@ -22,9 +22,6 @@ use quadron::model::Wall;
 use crate::load::{FrameView, WALLS};
 use crate::union_find::UnionFind;
 
-/// Marker in [`Network::contact`] for a corner edge.
-pub const CORNER: u32 = u32::MAX;
-
 /// The contact graph in half-edge CSR form.
 #[derive(Clone, Debug, Default)]
 pub struct Network {
@@ -35,10 +32,12 @@ pub struct Network {
     /// Origin and target vertex of each half-edge.
     pub from: Vec<u32>,
     pub to: Vec<u32>,
-    /// Contact index of each half-edge ([`CORNER`] for a corner edge).
-    pub contact: Vec<u32>,
     /// The opposite half-edge.
     pub twin: Vec<u32>,
+    /// The half-edge after each one on the face to its left ([`Network::next_in_face`]),
+    /// precomputed in one pass with independent iterations, so that tracing a face follows one
+    /// load per step instead of a chain of three.
+    pub next: Vec<u32>,
     /// The edge's point [m]: the contact point, or the box corner for corner edges.
     pub px: Vec<f64>,
     pub py: Vec<f64>,
@@ -136,44 +135,49 @@ impl Network {
             fill[n + next] += 1;
         }
         let mut pos = vec![0u32; 2 * m + 2 * WALLS];
-        // filled in half-edge order e = 0, 1, … (vertex by vertex)
-        let mut from = Vec::with_capacity(h);
-        let mut to = Vec::with_capacity(h);
-        let mut contact = Vec::with_capacity(h);
-        let mut px = Vec::with_capacity(h);
-        let mut py = Vec::with_capacity(h);
+        // the columns in half-edge order e = 0, 1, … (vertex by vertex), written by index
+        let mut from = vec![0u32; h];
+        let mut to = vec![0u32; h];
+        let mut px = vec![0.0f64; h];
+        let mut py = vec![0.0f64; h];
         for u in 0..nv {
-            let s = &mut slots[off[u] as usize..off[u + 1] as usize];
+            let (lo, hi) = (off[u] as usize, off[u + 1] as usize);
+            let s = &mut slots[lo..hi];
             if s.len() <= 8 {
                 insertion_sort(s);
             } else {
                 s.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
             }
-            for (e, &(_, raw)) in (off[u]..off[u + 1]).zip(s.iter()) {
-                debug_assert_eq!(e as usize, from.len());
-                pos[raw as usize] = e;
-                from.push(u as u32);
+            from[lo..hi].fill(u as u32);
+            let cols = to[lo..hi].iter_mut().zip(&mut px[lo..hi]).zip(&mut py[lo..hi]);
+            for ((e, &(_, raw)), ((t, x), y)) in (lo..hi).zip(s.iter()).zip(cols) {
+                pos[raw as usize] = e as u32;
                 let r = raw as usize;
                 if r < 2 * m {
                     let k = r / 2;
-                    contact.push(k as u32);
-                    to.push(if r % 2 == 0 { v.cj[k] } else { v.ci[k] });
-                    px.push(v.px[k] as f64);
-                    py.push(v.py[k] as f64);
+                    *t = if r % 2 == 0 { v.cj[k] } else { v.ci[k] };
+                    (*x, *y) = (v.px[k] as f64, v.py[k] as f64);
                 } else {
                     let w = (r - 2 * m) / 2;
                     let next = (w + 1) % WALLS;
-                    contact.push(CORNER);
-                    to.push((n + if r % 2 == 0 { next } else { w }) as u32);
-                    let c = corner(v.bounds, w);
-                    px.push(c[0]);
-                    py.push(c[1]);
+                    *t = (n + if r % 2 == 0 { next } else { w }) as u32;
+                    [*x, *y] = corner(v.bounds, w);
                 }
             }
         }
         let twin: Vec<u32> = slots.iter().map(|&(_, raw)| pos[(raw ^ 1) as usize]).collect();
+        // the half-edge after u→v on the face to its left leaves v just before v→u in v's
+        // counter-clockwise order (the last one if v→u is v's first)
+        let next: Vec<u32> = twin
+            .iter()
+            .zip(&to)
+            .map(|(&t, &v)| {
+                let v = v as usize;
+                if t == off[v] { off[v + 1] - 1 } else { t - 1 }
+            })
+            .collect();
         let (components, grain_root) = components(v, active, &deg);
-        Network { n, off, from, to, contact, twin, px, py, components, grain_root }
+        Network { n, off, from, to, twin, next, px, py, components, grain_root }
     }
 
     /// Number of vertices (grains + 4 walls).
@@ -197,7 +201,7 @@ impl Network {
         u as usize >= self.n
     }
 
-    /// The half-edge after `e` on the face to the left of `e`.
+    /// The half-edge after `e` on the face to the left of `e` (what [`Network::next`] holds).
     #[inline]
     pub fn next_in_face(&self, e: usize) -> usize {
         let t = self.twin[e] as usize;
@@ -297,6 +301,7 @@ pub(crate) mod tests {
             let t = net.twin[e] as usize;
             assert_eq!(net.twin[t] as usize, e);
             assert_eq!(net.from[t], net.to[e]);
+            assert_eq!(net.next[e] as usize, net.next_in_face(e));
         }
         // Grain 0: contacts at angles 0 (to 1), ~60° (to 2), −90° (floor) → floor, 1, 2.
         let order: Vec<u32> = net.out(0).map(|e| net.to[e]).collect();
