@@ -135,11 +135,6 @@ impl Network {
             fill[n + next] += 1;
         }
         let mut pos = vec![0u32; 2 * m + 2 * WALLS];
-        // the columns in half-edge order e = 0, 1, … (vertex by vertex), written by index
-        let mut from = vec![0u32; h];
-        let mut to = vec![0u32; h];
-        let mut px = vec![0.0f64; h];
-        let mut py = vec![0.0f64; h];
         for u in 0..nv {
             let (lo, hi) = (off[u] as usize, off[u + 1] as usize);
             let s = &mut slots[lo..hi];
@@ -148,23 +143,35 @@ impl Network {
             } else {
                 s.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
             }
-            from[lo..hi].fill(u as u32);
-            let cols = to[lo..hi].iter_mut().zip(&mut px[lo..hi]).zip(&mut py[lo..hi]);
-            for ((e, &(_, raw)), ((t, x), y)) in (lo..hi).zip(s.iter()).zip(cols) {
+            for (e, &(_, raw)) in (lo..hi).zip(s.iter()) {
                 pos[raw as usize] = e as u32;
+            }
+        }
+        // the columns in half-edge order e = 0, 1, … (vertex by vertex), each collected from the
+        // sorted slots in one pass (no per-value capacity check, nothing zero-filled first)
+        let mut from = Vec::with_capacity(h);
+        for u in 0..nv {
+            from.extend(std::iter::repeat_n(u as u32, deg[u] as usize));
+        }
+        let to: Vec<u32> = slots
+            .iter()
+            .map(|&(_, raw)| {
                 let r = raw as usize;
                 if r < 2 * m {
                     let k = r / 2;
-                    *t = if r % 2 == 0 { v.cj[k] } else { v.ci[k] };
-                    (*x, *y) = (v.px[k] as f64, v.py[k] as f64);
+                    if r % 2 == 0 { v.cj[k] } else { v.ci[k] }
                 } else {
                     let w = (r - 2 * m) / 2;
-                    let next = (w + 1) % WALLS;
-                    *t = (n + if r % 2 == 0 { next } else { w }) as u32;
-                    [*x, *y] = corner(v.bounds, w);
+                    (n + if r % 2 == 0 { (w + 1) % WALLS } else { w }) as u32
                 }
-            }
-        }
+            })
+            .collect();
+        let point = |raw: u32| -> [f64; 2] {
+            let r = raw as usize;
+            if r < 2 * m { v.point(r / 2) } else { corner(v.bounds, (r - 2 * m) / 2) }
+        };
+        let px: Vec<f64> = slots.iter().map(|&(_, raw)| point(raw)[0]).collect();
+        let py: Vec<f64> = slots.iter().map(|&(_, raw)| point(raw)[1]).collect();
         let twin: Vec<u32> = slots.iter().map(|&(_, raw)| pos[(raw ^ 1) as usize]).collect();
         // the half-edge after u→v on the face to its left leaves v just before v→u in v's
         // counter-clockwise order (the last one if v→u is v's first)
