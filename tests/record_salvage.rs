@@ -135,3 +135,13 @@ fn regression_unfinished_chunk_header_is_reported_as_being_written() {
     let text = d.to_string();
     assert!(text.contains("still being written") && !text.contains("18446744073709551615") && !text.contains(".. 0.000000 s"), "{text}");
 }
+
+/// Regression: opening a directory reported "I/O error on DIR: No such device (os error 19)"
+/// (mmap's answer for a directory).
+#[test]
+fn regression_a_directory_is_reported_as_not_a_recording() {
+    let (dir, _) = tmp("unused.mcap");
+    let err = RecordReader::open(dir.path()).err().expect("a directory is not a recording");
+    assert!(matches!(err, quadron::Error::NotMcap { .. }), "{err:?}");
+    assert!(err.to_string().contains("it is a directory"), "{err}");
+}

@@ -51,3 +51,38 @@ pub enum Error {
     #[error(transparent)]
     Record(#[from] quadron::Error),
 }
+
+/// An error and its causes, outermost first, joined by ": ", without a cause whose text its
+/// parent's message already holds (messages here and in the root crate spell out their
+/// sources, which `{:#}` would print a second time).
+pub fn chain_message(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut out = e.to_string();
+    let mut parent = out.clone();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !parent.contains(&text) {
+            out.push_str(": ");
+            out.push_str(&text);
+        }
+        parent = text;
+        cause = c.source();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression: `cells analyze missing.mcap` printed the OS error twice ("…: No such file or
+    /// directory (os error 2): No such file or directory (os error 2)").
+    #[test]
+    fn regression_a_cause_spelled_out_by_its_parent_is_printed_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file or directory (os error 2)");
+        let e = anyhow::Error::new(Error::Io { path: "x.parquet".into(), source: io }).context("cannot open x.parquet");
+        assert_eq!(chain_message(&*e), "cannot open x.parquet: I/O error on x.parquet: No such file or directory (os error 2)");
+        let plain = anyhow::anyhow!("inner").context("outer");
+        assert_eq!(chain_message(&*plain), "outer: inner");
+    }
+}

@@ -19,7 +19,7 @@ fn main() -> std::process::ExitCode {
     match r {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("cells: error: {e:#}");
+            eprintln!("cells: error: {}", quadron_analysis::error::chain_message(&*e));
             std::process::ExitCode::FAILURE
         }
     }

@@ -94,6 +94,9 @@ impl RecordReader {
         let path = path.as_ref().to_path_buf();
         let io = |source| Error::Io { path: path.clone(), source };
         let file = File::open(&path).map_err(io)?;
+        if file.metadata().is_ok_and(|m| m.is_dir()) {
+            return Err(Error::NotMcap { path, reason: "it is a directory".into() });
+        }
         // SAFETY: the map is read-only; a file truncated underneath us by another process is
         // the documented hazard of mmap, and recordings are not rewritten in place.
         let map = unsafe { memmap2::Mmap::map(&file) }.map_err(io)?;

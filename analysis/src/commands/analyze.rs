@@ -342,7 +342,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
         if analysed == 0 && damage.is_empty() {
             return Err(e.context(format!("{}: no frame could be analysed", path.display())));
         }
-        damage.push(format!("reading stopped: {e:#}"));
+        damage.push(format!("reading stopped: {}", crate::error::chain_message(&*e)));
     }
     if analysed == 0 && damage.is_empty() {
         anyhow::bail!("{}: the file holds no analysis frames", path.display());
@@ -408,8 +408,9 @@ pub fn analyze_files(files: &[PathBuf], out: &Path, cfg: &RunConfig, progress: b
                 kept.push(Some(o));
             }
             Err(e) => {
-                eprintln!("cells: error: {e:#}");
-                summary.failed.push(FailedRun { path: p.clone(), error: format!("{e:#}") });
+                let message = crate::error::chain_message(&*e);
+                eprintln!("cells: error: {message}");
+                summary.failed.push(FailedRun { path: p.clone(), error: message });
                 kept.push(None);
             }
         }
