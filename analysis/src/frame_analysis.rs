@@ -61,13 +61,14 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
             nvert += (faces.off[w + 1] - faces.off[w]) as usize;
         }
     }
-    let mut cells = CellColumns::zeroed(nc, nvert);
+    let mut cells = CellColumns::for_frame(nc, nvert);
     let mut k_counts = [0u32; K_BINS];
     let mut non_simple = 0u32;
     // the cells' vertices in f64 for the ellipse fits, gathered here with the f32 table copies
     // (aligned with `cells.voff`) so the ellipse loop does not walk the faces again
     let mut vx = vec![0.0f64; nvert];
     let mut vy = vec![0.0f64; nvert];
+    cells.voff[0] = 0;
     let mut c = 0;
     let mut vo = 0;
     for w in 0..faces.len() {

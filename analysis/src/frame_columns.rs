@@ -128,17 +128,48 @@ pub struct CellColumns {
     pub vy: Vec<f32>,
 }
 
+/// Cell columns of analysed frames whose tables are written, for the next frames to fill
+/// (see [`CellColumns::for_frame`]).
+static SPARE_CELLS: std::sync::Mutex<Vec<CellColumns>> = std::sync::Mutex::new(Vec::new());
+
+/// At most this many spare column sets are kept (a few frames per worker are in flight).
+const SPARE_LIMIT: usize = 16;
+
 impl CellColumns {
-    /// Columns of `n` cells with `vertices` polygon vertices in all, zero-filled, for the
-    /// analysis to write cell by cell (by index: no capacity check per value).
-    pub fn zeroed(n: usize, vertices: usize) -> Self {
-        fn z<T: Clone + Default>(n: usize) -> Vec<T> {
-            vec![T::default(); n]
+    /// Columns of `n` cells with `vertices` polygon vertices in all, for the analysis to write
+    /// cell by cell, by index (no capacity check per value): a spare set from an earlier frame
+    /// ([`CellColumns::recycle`]) resized, else a zero-filled one. The entries' values are
+    /// whatever they were — every one is written by the analysis — so a spare set of about the
+    /// right size costs neither an allocation nor a pass that zeroes ~25 columns (≈ 2 % of
+    /// `cells analyze` when each frame zero-filled fresh columns).
+    pub fn for_frame(n: usize, vertices: usize) -> Self {
+        let spare = SPARE_CELLS.lock().ok().and_then(|mut s| s.pop());
+        let mut c = spare.unwrap_or_default();
+        fn size<T: Clone + Default>(col: &mut Vec<T>, n: usize) {
+            col.resize(n, T::default());
         }
-        CellColumns {
-            k: z(n), area: z(n), polygon_area: z(n), cx: z(n), cy: z(n), sxx: z(n), sxy: z(n), syy: z(n), s1: z(n), s2: z(n),
-            p: z(n), h: z(n), ratio: z(n), theta_s: z(n), alpha: z(n), theta_c: z(n), ell_a: z(n), ell_b: z(n), dtheta: z(n),
-            tau: z(n), tau_over_p: z(n), flags: z(n), voff: z(n + 1), vx: z(vertices), vy: z(vertices),
+        for col in [
+            &mut c.area, &mut c.polygon_area, &mut c.cx, &mut c.cy, &mut c.sxx, &mut c.sxy, &mut c.syy, &mut c.s1, &mut c.s2,
+            &mut c.p, &mut c.h, &mut c.ratio, &mut c.theta_s, &mut c.alpha, &mut c.theta_c, &mut c.ell_a, &mut c.ell_b,
+            &mut c.dtheta, &mut c.tau, &mut c.tau_over_p,
+        ] {
+            size(col, n);
+        }
+        size(&mut c.k, n);
+        size(&mut c.flags, n);
+        size(&mut c.voff, n + 1);
+        size(&mut c.vx, vertices);
+        size(&mut c.vy, vertices);
+        c
+    }
+
+    /// Hand the columns of a frame whose rows are written back for a later frame
+    /// ([`CellColumns::for_frame`]).
+    pub fn recycle(self) {
+        if let Ok(mut s) = SPARE_CELLS.lock() {
+            if s.len() < SPARE_LIMIT {
+                s.push(self);
+            }
         }
     }
     /// Number of cells.

@@ -237,6 +237,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                             if let Some(sc) = scene.as_mut() {
                                 sc.write_scene(r.row.time, &crate::scene::cell_scene(&r))?;
                             }
+                            r.cells.recycle();
                         }
                         Err(e) => w.warnings.push(format!("{}: frame {index} skipped: {e}", path.display())),
                     }
