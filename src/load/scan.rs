@@ -68,7 +68,11 @@ pub(crate) fn decompress(
             buf.reserve(n);
             z.decompress_to_buffer(records, buf).map(|_| ()).map_err(|e| e.to_string())
         }
-        "lz4" => lz4::Decoder::new(records).and_then(|mut d| d.read_to_end(buf)).map(|_| ()).map_err(|e| e.to_string()),
+        "lz4" => {
+            // the header gives the size: one allocation instead of read_to_end's doublings
+            buf.reserve(n);
+            lz4::Decoder::new(records).and_then(|mut d| d.read_to_end(buf)).map(|_| ()).map_err(|e| e.to_string())
+        }
         other => Err(format!("unsupported compression {other:?}")),
     };
     res.and_then(|()| {
