@@ -42,3 +42,22 @@ pub enum Error {
     #[error("{channel} message is inconsistent: {reason}")]
     Inconsistent { channel: String, reason: String },
 }
+
+/// The messages of an error and its causes, outermost first, leaving out a cause whose text
+/// its parent's message (the cause just above it) already holds: the messages here and in the
+/// binaries spell out their sources, which printing the whole chain would repeat. For the
+/// binaries' error output.
+pub fn distinct_causes(e: &(dyn std::error::Error + 'static)) -> Vec<String> {
+    let mut parent = e.to_string();
+    let mut out = vec![parent.clone()];
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !parent.contains(&text) {
+            out.push(text.clone());
+        }
+        parent = text;
+        cause = c.source();
+    }
+    out
+}

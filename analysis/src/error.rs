@@ -53,22 +53,10 @@ pub enum Error {
 }
 
 /// An error and its causes, outermost first, joined by ": ", without a cause whose text its
-/// parent's message already holds (messages here and in the root crate spell out their
-/// sources, which `{:#}` would print a second time).
+/// parent's message already holds ([`quadron::error::distinct_causes`]; `{:#}` would print
+/// such a source a second time).
 pub fn chain_message(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut out = e.to_string();
-    let mut parent = out.clone();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        let text = c.to_string();
-        if !parent.contains(&text) {
-            out.push_str(": ");
-            out.push_str(&text);
-        }
-        parent = text;
-        cause = c.source();
-    }
-    out
+    quadron::error::distinct_causes(e).join(": ")
 }
 
 #[cfg(test)]

@@ -148,18 +148,19 @@ impl CellColumns {
         fn size<T: Clone + Default>(col: &mut Vec<T>, n: usize) {
             col.resize(n, T::default());
         }
-        for col in [
-            &mut c.area, &mut c.polygon_area, &mut c.cx, &mut c.cy, &mut c.sxx, &mut c.sxy, &mut c.syy, &mut c.s1, &mut c.s2,
-            &mut c.p, &mut c.h, &mut c.ratio, &mut c.theta_s, &mut c.alpha, &mut c.theta_c, &mut c.ell_a, &mut c.ell_b,
-            &mut c.dtheta, &mut c.tau, &mut c.tau_over_p,
-        ] {
+        // every field named: a column added to the struct must be sized here to compile
+        let CellColumns {
+            k, area, polygon_area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b, dtheta, tau,
+            tau_over_p, flags, voff, vx, vy,
+        } = &mut c;
+        for col in [area, polygon_area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b, dtheta, tau, tau_over_p] {
             size(col, n);
         }
-        size(&mut c.k, n);
-        size(&mut c.flags, n);
-        size(&mut c.voff, n + 1);
-        size(&mut c.vx, vertices);
-        size(&mut c.vy, vertices);
+        size(k, n);
+        size(flags, n);
+        size(voff, n + 1);
+        size(vx, vertices);
+        size(vy, vertices);
         c
     }
 

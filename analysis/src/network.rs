@@ -173,18 +173,11 @@ impl Network {
         let px: Vec<f64> = slots.iter().map(|&(_, raw)| point(raw)[0]).collect();
         let py: Vec<f64> = slots.iter().map(|&(_, raw)| point(raw)[1]).collect();
         let twin: Vec<u32> = slots.iter().map(|&(_, raw)| pos[(raw ^ 1) as usize]).collect();
-        // the half-edge after u→v on the face to its left leaves v just before v→u in v's
-        // counter-clockwise order (the last one if v→u is v's first)
-        let next: Vec<u32> = twin
-            .iter()
-            .zip(&to)
-            .map(|(&t, &v)| {
-                let v = v as usize;
-                if t == off[v] { off[v + 1] - 1 } else { t - 1 }
-            })
-            .collect();
         let (components, grain_root) = components(v, active, &deg);
-        Network { n, off, from, to, twin, next, px, py, components, grain_root }
+        let mut net = Network { n, off, from, to, twin, next: Vec::new(), px, py, components, grain_root };
+        // every half-edge's successor, in one pass of independent iterations
+        net.next = (0..h).map(|e| net.next_in_face(e) as u32).collect();
+        net
     }
 
     /// Number of vertices (grains + 4 walls).
@@ -208,7 +201,9 @@ impl Network {
         u as usize >= self.n
     }
 
-    /// The half-edge after `e` on the face to the left of `e` (what [`Network::next`] holds).
+    /// The half-edge after `e` on the face to the left of `e` (what [`Network::next`] holds):
+    /// for e = u→v it leaves v just before v→u in v's counter-clockwise order (the last one if
+    /// v→u is v's first).
     #[inline]
     pub fn next_in_face(&self, e: usize) -> usize {
         let t = self.twin[e] as usize;

@@ -12,14 +12,10 @@ fn main() -> ExitCode {
         Err(e) => {
             // The anyhow chain, outermost first, without a backtrace; a cause that its parent's
             // message already spells out is not repeated.
-            eprintln!("error: {e}");
-            let mut parent = e.to_string();
-            for cause in e.chain().skip(1) {
-                let text = cause.to_string();
-                if !parent.contains(&text) {
-                    eprintln!("  caused by: {text}");
-                }
-                parent = text;
+            let causes = quadron::error::distinct_causes(&*e);
+            eprintln!("error: {}", causes[0]);
+            for text in &causes[1..] {
+                eprintln!("  caused by: {text}");
             }
             ExitCode::FAILURE
         }
