@@ -80,14 +80,7 @@ pub fn run_protocol(
         side_pressure_n: 0,
         phase_steps: Vec::new(),
     };
-    // run all phases inside the world's thread pool: each `World::step` then starts from a
-    // worker (rayon runs `install` directly there) instead of handing its work to the pool and
-    // waking up again, once per step; the per-step checks and the recording run on that
-    // worker, in the same order as before
-    let result = match p.world.pool() {
-        Some(pool) => pool.install(|| p.run()),
-        None => p.run(),
-    };
+    let result = p.run();
     p.observer.finish();
     result
 }

@@ -46,7 +46,7 @@ pub struct WorldConfig {
     /// Magnitude of gravity g [m/s²] along −y (0 switches it off).
     pub gravity: f64,
     pub walls: BoxWalls,
-    /// Worker threads (a local rayon pool; 1 = serial, 0 = all available cores). Results are
+    /// Step threads (a [`super::team::Team`]; 1 = serial, 0 = all available cores). Results are
     /// bit-identical for any value.
     pub threads: usize,
 }

@@ -53,8 +53,8 @@ pub enum SimError {
     /// The walls do not enclose a box (left < right, bottom < top).
     #[error("invalid walls: {0}")]
     InvalidWalls(String),
-    /// The local thread pool could not be built.
-    #[error("cannot build a thread pool of {threads} threads: {message}")]
+    /// The step threads could not be started.
+    #[error("cannot start {threads} step threads: {message}")]
     ThreadPool { threads: usize, message: String },
     /// The simulation went unstable at `time` (after step `step`).
     #[error("unstable at t = {time:.6e} s (step {step}): {reason}; grains {grains:?}")]

@@ -16,7 +16,9 @@ pub mod neighbors;
 pub mod output;
 pub mod pairs;
 pub mod relax;
+pub mod spans;
 pub mod step;
+pub mod team;
 pub mod walls;
 
 pub use config::{
@@ -35,20 +37,19 @@ use walls::{WallSlot, WallState};
 /// rarer rebuilds but more candidate pairs.
 pub const DEFAULT_SKIN_FRACTION: f64 = 0.2;
 
-/// Per-block partial results of the parallel loops (fixed block size ⇒ fixed reduction order).
+/// Partial results of a block of pairs or of a thread's span of grains in the parallel loops:
+/// maxima and flags, which do not depend on how the work is cut (see [`spans`]).
 #[derive(Clone, Copy, Debug, Default)]
 struct BlockPartial {
     max_disp2: f64,
-    /// Some grain of the block moved more than [`StabilityLimits::max_step_fraction`] of its
+    /// Some grain of the span moved more than [`StabilityLimits::max_step_fraction`] of its
     /// radius in the step (the fraction itself is found by [`World::check`] only then).
     runaway: bool,
     bad: bool,
-    wall_force: [f64; 4],
-    wall_stiffness: [f64; 4],
-    wall_contacts: [u32; 4],
     max_overlap: f64,
-    /// Pair blocks: the block's wall time in the last step [ns] (≥ 1), for splitting the next
-    /// step's pair loop into spans of equal time (see `step::pair_spans`); it changes no result.
+    /// The block's or span's time in the last step's pair loop or gather [ns] (≥ 1), for
+    /// cutting the next step's loop into spans of equal time (see `spans::pair_spans` and
+    /// `spans::balance_cuts`); it changes no result.
     cost: u32,
 }
 
@@ -74,10 +75,15 @@ pub struct World {
     servo: ServoParams,
     limits: StabilityLimits,
     threads: usize,
-    /// The local pool (threads > 1); shared so that [`World::step`] can enter it while
-    /// borrowing the world mutably.
-    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
+    /// The step threads (threads > 1).
+    team: Option<team::Team>,
+    /// Per thread: the last step's partials of its span of grains.
     grain_partials: Vec<BlockPartial>,
+    /// Where the gather's grain spans start and end (see `spans::balance_cuts`).
+    gather_cuts: Vec<usize>,
+    /// Per thread: the grains of its gather span in contact with a wall, ascending (for
+    /// [`walls::wall_sums`]).
+    wall_touching: Vec<Vec<u32>>,
     pair_partials: Vec<BlockPartial>,
     /// On one thread, the pair forces summed per grain by the pair loop itself
     /// (Σ F, Σ τ in [`step`]'s order), so that the gather need not read them back pair by
@@ -124,16 +130,11 @@ impl World {
         } else {
             cfg.threads
         };
-        let pool = if threads > 1 {
-            Some(std::sync::Arc::new(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| SimError::ThreadPool {
-                        threads,
-                        message: e.to_string(),
-                    })?,
-            ))
+        let team = if threads > 1 {
+            Some(team::Team::new(threads).map_err(|e| SimError::ThreadPool {
+                threads,
+                message: e.to_string(),
+            })?)
         } else {
             None
         };
@@ -159,8 +160,10 @@ impl World {
             servo: ServoParams::default(),
             limits: StabilityLimits::default(),
             threads,
-            pool,
-            grain_partials: Vec::new(),
+            team,
+            grain_partials: vec![BlockPartial::default(); threads],
+            gather_cuts: spans::grain_cuts(n, threads),
+            wall_touching: vec![Vec::new(); threads],
             pair_partials: Vec::new(),
             pair_sums: Vec::new(),
         };
@@ -185,12 +188,6 @@ impl World {
     /// Time step Δt [s].
     pub fn dt(&self) -> f64 {
         self.dt
-    }
-
-    /// The world's thread pool (`None` on one thread). Code that steps the world many times
-    /// can run inside it ([`rayon::ThreadPool::install`]): each step then enters it directly.
-    pub fn pool(&self) -> Option<std::sync::Arc<rayon::ThreadPool>> {
-        self.pool.clone()
     }
 
     /// Worker threads in use.
@@ -323,7 +320,5 @@ impl World {
         self.nl.rebuild(&self.grains);
         let blocks = self.nl.pairs.len().div_ceil(step::PAIR_BLOCK).max(1);
         self.pair_partials.resize(blocks, BlockPartial::default());
-        let gb = self.grains.len().div_ceil(step::GRAIN_BLOCK).max(1);
-        self.grain_partials.resize(gb, BlockPartial::default());
     }
 }

@@ -16,84 +16,31 @@
 //! velocity-dependent forces (damping, Cundall–Strack) use the half-step velocity v(t+Δt/2), at
 //! which Ȧ = (A(t+Δt) − A(t))/Δt is the matching central difference.
 //!
-//! Determinism: the per-grain sums run over a fixed order, and the reductions over grains
-//! (wall forces) run over fixed blocks of [`GRAIN_BLOCK`] grains summed in block order, so the
-//! result is bit-identical for any thread count.
+//! Determinism: the per-grain sums run over a fixed order (a grain's pairs in list order),
+//! the reductions over grains (wall forces, [`walls::wall_sums`]) run over fixed blocks of
+//! [`GRAIN_BLOCK`] grains summed in block order after the loops, and the per-span partials are
+//! maxima and flags, so the result is bit-identical for any thread count and any cut of the
+//! work ([`spans`]).
+//!
+//! The loops run on the world's [`Team`](super::team::Team) of step threads, which stay awake
+//! between the loops of a step (a general pool puts its idle workers to sleep and wakes them
+//! at every loop).
 
 use super::pairs::compute_pair_certified;
+use super::spans::{self, pair_spans, split, split_mut};
 use super::walls::{self, wall_contact};
 use super::{BlockPartial, Instability, SimError, World};
 use crate::geometry::angle::wrap_angle;
 use crate::geometry::Scratch;
-use rayon::prelude::*;
 use std::cell::RefCell;
 
-/// Grains per block in the per-grain loops (fixed: it fixes the reduction order).
+/// Grains per block of the wall-force sums (fixed: it fixes the reduction order, see
+/// [`walls::wall_sums`]).
 pub const GRAIN_BLOCK: usize = 256;
-/// Pairs per block in the pair loop.
-pub const PAIR_BLOCK: usize = 256;
-
-/// Blocks per parallel task when `blocks` blocks are shared by `threads` threads: one
-/// contiguous span of blocks per thread. Rayon hands the first span to the thread that runs the
-/// step and the second to the other worker, the same ones at every step, so each thread keeps
-/// integrating, evaluating and gathering the same grains and pairs and finds them in its own
-/// cache. With blocks handed out one at a time (as work stealing does), which thread gets a
-/// block changes from step to step, and a large part of the grain and pair data moves between
-/// the cores' caches at every step. The blocks inside a span are processed in order, and every
-/// block keeps its own partial results, so the reductions (and the results) do not depend on
-/// the span. Measured on an idle machine (session 4, `examples/fingerprint`, N = 6, 2000 steps,
-/// 2 threads, four interleaved runs each): 7.46–7.75e6 particle-steps/s with spans against
-/// 7.43–7.78e6 with blocks handed out one at a time, and 7.42–7.63e6 with spans cut by the
-/// last step's contact count instead of by length: no difference (most likely because the two
-/// cores share the L3 cache and the step is bound by arithmetic more than by moving data). The
-/// spans stay because they cost nothing and keep each thread on the same grains. The pair loop
-/// is cut by the blocks' measured times instead ([`pair_spans`]), which did pay in session 5.
-fn span_blocks(blocks: usize, threads: usize) -> usize {
-    blocks.div_ceil(threads.max(1)).max(1)
-}
-
-/// The pair list, its results and its block partials cut into one span of whole blocks per
-/// thread, of about equal cost by the blocks' measured times in the last step, so that the
-/// threads finish the pair loop together and each keeps the pairs of its part of the grains
-/// (see [`span_blocks`]). At the first step, when no time is known, all blocks count the same.
-/// The cut changes no result (every block keeps its own partials, reduced in block order), so
-/// timing noise only moves work between the threads.
-///
-/// Measured (session 5, `examples/fingerprint`, 2 threads, nine alternating runs each):
-/// against spans cut by a cost model of the last step (8 per pair in contact, 1 per pair),
-/// N = 6 went from median 6.66e6 and 6.72e6 to 7.31e6 and 7.47e6 particle-steps/s in two
-/// rounds, and N = 64 from 6.88e6 to 7.04e6: a block's cost depends on more than its contact
-/// count (how deep the overlaps are, the N, how many pairs its certificates skip).
-fn pair_spans<'a>(
-    pairs: &'a mut [super::neighbors::PairSlot],
-    results: &'a mut [[f64; 4]],
-    parts: &'a mut [BlockPartial],
-    threads: usize,
-) -> Vec<(&'a mut [super::neighbors::PairSlot], &'a mut [[f64; 4]], &'a mut [BlockPartial])> {
-    let t = threads.max(1);
-    let cost = |p: &BlockPartial| p.cost.max(1) as u64;
-    let total: u64 = parts.iter().map(cost).sum();
-    let mut out = Vec::with_capacity(t);
-    let (mut pairs, mut results, mut parts) = (pairs, results, parts);
-    let mut done: u64 = 0;
-    for k in 1..t {
-        // the blocks whose middle comes before k/t of the total cost
-        let goal = total * k as u64 / t as u64;
-        let mut n = 0;
-        while n < parts.len() && 2 * done + cost(&parts[n]) <= 2 * goal {
-            done += cost(&parts[n]);
-            n += 1;
-        }
-        let cut = (n * PAIR_BLOCK).min(pairs.len());
-        let (p0, p1) = std::mem::take(&mut pairs).split_at_mut(cut);
-        let (r0, r1) = std::mem::take(&mut results).split_at_mut(cut);
-        let (b0, b1) = std::mem::take(&mut parts).split_at_mut(n);
-        out.push((p0, r0, b0));
-        (pairs, results, parts) = (p1, r1, b1);
-    }
-    out.push((pairs, results, parts));
-    out
-}
+/// Pairs per block in the pair loop: the unit of the pair spans' cut (see
+/// [`spans::pair_spans`]; it fixes no result). 64 rather than 256 since session 8: a pile of 150
+/// grains has only ~2 blocks of 256, and one thread got most of the pair work.
+pub const PAIR_BLOCK: usize = 64;
 
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
@@ -105,29 +52,6 @@ impl World {
     /// [`super::StabilityLimits::max_step_fraction`] of its radius per step) it returns
     /// [`SimError::Unstable`] naming the grains and the time; the state is then not usable.
     pub fn step(&mut self) -> Result<(), SimError> {
-        // Enter the pool once per step: the three parallel loops below then start from a
-        // worker thread (rayon runs `install` directly there), instead of each handing the work
-        // to the pool and putting the calling thread to sleep until it is done.
-        match self.pool.clone() {
-            Some(pool) => pool.install(|| self.step_in_pool()),
-            None => self.step_in_pool(),
-        }
-    }
-
-    /// Advance by `steps` steps, as `steps` calls of [`World::step`] would (same results to the
-    /// bit, stopping at the first error), but entering the thread pool once for all of them:
-    /// the calling thread hands the work to the pool and sleeps until it is done once instead
-    /// of once per step (a wake-up of the order of 10 µs, against a step of ~300 µs on two
-    /// threads for the 2500-grain bench pile).
-    pub fn run_steps(&mut self, steps: usize) -> Result<(), SimError> {
-        let run = |w: &mut World| (0..steps).try_for_each(|_| w.step_in_pool());
-        match self.pool.clone() {
-            Some(pool) => pool.install(|| run(self)),
-            None => run(self),
-        }
-    }
-
-    fn step_in_pool(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         self.walls.advance(dt, &self.servo);
         let (max_disp2, bad) = self.kick_drift();
@@ -144,6 +68,11 @@ impl World {
         self.check()
     }
 
+    /// Advance by `steps` steps, as `steps` calls of [`World::step`] do (same results to the
+    /// bit), stopping at the first error.
+    pub fn run_steps(&mut self, steps: usize) -> Result<(), SimError> {
+        (0..steps).try_for_each(|_| self.step())
+    }
     /// Steps 2 of the module docs; returns the largest squared displacement since the last
     /// rebuild and whether a non-finite value appeared.
     fn kick_drift(&mut self) -> (f64, bool) {
@@ -152,16 +81,15 @@ impl World {
         let g = &mut self.grains;
         let refp = &self.nl.ref_pos;
         let radius = &g.radius;
-        // the columns of a block of grains (P = &mut BlockPartial) or of a span of blocks
-        // (P = &mut [BlockPartial])
-        type Drift<'a, P> = (
+        // the columns of a span of grains and its partial
+        type Drift<'a> = (
             (
                 ((&'a mut [[f64; 4]], &'a mut [f64]), &'a mut [[f64; 3]]),
                 &'a [[f64; 3]],
             ),
-            ((&'a [[f64; 2]], P), (&'a mut [f64], &'a [f64])),
+            ((&'a [[f64; 2]], &'a mut BlockPartial), (&'a mut [f64], &'a [f64])),
         );
-        let work = |((((pos, th), vel), acc), ((rp, part), (travel, rad))): Drift<'_, &mut BlockPartial>| {
+        let work = |((((pos, th), vel), acc), ((rp, part), (travel, rad))): Drift<'_>| {
             let mut md: f64 = 0.0;
             let mut bad = false;
             for k in 0..pos.len() {
@@ -209,35 +137,27 @@ impl World {
         };
         let parts = &mut self.grain_partials;
         let travel = &mut self.nl.travel;
-        let b = GRAIN_BLOCK;
-        // one contiguous span of blocks per thread (see [`span_blocks`])
-        let span = span_blocks(parts.len(), self.threads);
-        let run = |((((pos, th), vel), acc), ((rp, part), (travel, rad))): Drift<'_, &mut [BlockPartial]>| {
-            pos.chunks_mut(b)
-                .zip(th.chunks_mut(b))
-                .zip(vel.chunks_mut(b))
-                .zip(acc.chunks(b))
-                .zip(rp.chunks(b).zip(part.iter_mut()).zip(travel.chunks_mut(b).zip(rad.chunks(b))))
-                .for_each(work)
-        };
-        match &self.pool {
-            Some(pool) => pool.install(|| {
-                let s = span * b;
-                g.pos
-                    .par_chunks_mut(s)
-                    .zip(g.theta.par_chunks_mut(s))
-                    .zip(g.vel.par_chunks_mut(s))
-                    .zip(g.acc.par_chunks(s))
+        match &self.team {
+            Some(team) => {
+                // one span of grains per thread (see [`spans`])
+                let cuts = spans::grain_cuts(radius.len(), team.threads());
+                let spans: Vec<_> = split_mut(&mut g.pos, &cuts)
+                    .into_iter()
+                    .zip(split_mut(&mut g.theta, &cuts))
+                    .zip(split_mut(&mut g.vel, &cuts))
+                    .zip(split(&g.acc, &cuts))
                     .zip(
-                        refp.par_chunks(s)
-                            .zip(parts.par_chunks_mut(span))
-                            .zip(travel.par_chunks_mut(s).zip(radius.par_chunks(s))),
+                        split(refp, &cuts)
+                            .into_iter()
+                            .zip(parts.iter_mut())
+                            .zip(split_mut(travel, &cuts).into_iter().zip(split(radius, &cuts))),
                     )
-                    .for_each(run)
-            }),
-            None => run((
+                    .collect();
+                team.for_each(spans, |_, x| work(x))
+            }
+            None => work((
                 (((&mut g.pos[..], &mut g.theta[..]), &mut g.vel[..]), &g.acc[..]),
-                ((&refp[..], &mut parts[..]), (&mut travel[..], &radius[..])),
+                ((&refp[..], &mut parts[0]), (&mut travel[..], &radius[..])),
             )),
         }
         let mut md: f64 = 0.0;
@@ -281,10 +201,10 @@ impl World {
             block.chunks_mut(pb).zip(res.chunks_mut(pb)).zip(part.iter_mut()).for_each(pair_work)
         };
         let sums = &mut self.pair_sums;
-        match &self.pool {
-            Some(pool) => {
+        match &self.team {
+            Some(team) => {
                 let spans = pair_spans(pairs, results, pparts, self.threads);
-                pool.install(|| spans.into_par_iter().for_each(|(a, r, p)| pair_run((a, r), p)))
+                team.for_each(spans, |_, (a, r, p)| pair_run((a, r), p))
             }
             None => {
                 // One thread: each pair adds its force straight to its two grains' sums,
@@ -319,7 +239,7 @@ impl World {
             }
         }
         // 5. gather, walls, gravity, second half kick
-        let direct = self.pool.is_none().then_some(&self.pair_sums[..]);
+        let direct = self.team.is_none().then_some(&self.pair_sums[..]);
         let results = &self.nl.results;
         let adj = &self.nl.adj;
         let adj_start = &self.nl.adj_start;
@@ -332,21 +252,28 @@ impl World {
         let gravity = self.gravity;
         // |v|·Δt > f·r ⇔ |v|²·Δt² > f²·r²: no square root or division per grain
         let (dt2, step_limit2) = (dt * dt, self.limits.max_step_fraction * self.limits.max_step_fraction);
+        // the gather's spans, of equal time by the last step's (see `spans::balance_cuts`)
+        let times: Vec<u64> = self.grain_partials.iter().map(|p| p.cost as u64).collect();
+        spans::balance_cuts(&mut self.gather_cuts, &times, self.grains.len());
+        let gather_cuts = &self.gather_cuts;
         let g = &mut self.grains;
         // shared read-only columns; `vel` and `acc` are borrowed exclusively below
         let (pos_c, theta_c, radius_c, shape_c, shapes_c) =
             (&g.pos, &g.theta, &g.radius, &g.shape, &g.shapes);
         let (mass_c, inv_mass_c, inv_inertia_c, area_c) =
             (&g.mass, &g.inv_mass, &g.inv_inertia, &g.area);
-        type GatherBlock<'a> = (
+        // the first grain of a span, its columns and its partial
+        type GatherSpan<'a> = (
             usize,
             (
                 (&'a mut [[f64; 3]], &'a mut [[f64; 3]]),
-                ((&'a mut [[walls::WallSlot; 4]], &'a mut [u8]), &'a mut BlockPartial),
+                ((&'a mut [[walls::WallSlot; 4]], &'a mut [u8]), (&'a mut BlockPartial, &'a mut Vec<u32>)),
             ),
         );
-        let gather = |(bi, ((vel, acc), ((ws, held), part))): GatherBlock<'_>| {
-            let base = bi * GRAIN_BLOCK;
+        let gather = |(base, ((vel, acc), ((ws, held), (part, touching)))): GatherSpan<'_>| {
+            touching.clear();
+            // the span's time, for the next step's cut (see `spans::balance_cuts`)
+            let t0 = std::time::Instant::now();
             let mut out = BlockPartial::default();
             for k in 0..vel.len() {
                 let gi = base + k;
@@ -378,6 +305,7 @@ impl World {
                 };
                 // (a NaN reach, which `max` would drop, keeps the walls: `<=` is false for it)
                 let far = (reach(0) <= 0.0) & (reach(1) <= 0.0) & (reach(2) <= 0.0) & (reach(3) <= 0.0);
+                let mut touches = false;
                 for w in 0..if far && held[k] == 0 { 0 } else { 4 } {
                     let slot = &mut ws[k][w];
                     let bit = 1u8 << w;
@@ -407,11 +335,12 @@ impl World {
                         fx += f[0];
                         fy += f[1];
                         tq += t;
-                        out.wall_force[w] += slot.fnorm;
-                        out.wall_stiffness[w] += slot.stiffness;
-                        out.wall_contacts[w] += 1;
                         out.max_overlap = out.max_overlap.max(slot.area / area_c[gi]);
+                        touches = true;
                     }
+                }
+                if touches {
+                    touching.push(gi as u32);
                 }
                 fy -= m * gravity;
                 let a = [
@@ -429,47 +358,40 @@ impl World {
                 out.bad |= !(speed2 + v[2] + a[0] + a[1] + a[2]).is_finite();
                 out.runaway |= speed2 * dt2 > step_limit2 * (r * r);
             }
+            out.cost = (t0.elapsed().as_nanos() as u32).max(1);
             *part = out;
         };
         let (vel, acc) = (&mut g.vel, &mut g.acc);
         let ws = &mut self.wall_slots;
         let held = &mut self.wall_held;
         let parts = &mut self.grain_partials;
-        let b = GRAIN_BLOCK;
-        let span = span_blocks(parts.len(), self.threads);
-        type GatherSpan<'a> = (
-            (&'a mut [[f64; 3]], &'a mut [[f64; 3]]),
-            ((&'a mut [[walls::WallSlot; 4]], &'a mut [u8]), &'a mut [BlockPartial]),
-        );
-        // blocks `first..` of a span of grains
-        let gather_run = |first: usize, ((vel, acc), ((ws, held), part)): GatherSpan<'_>| {
-            vel.chunks_mut(b)
-                .zip(acc.chunks_mut(b))
-                .zip(ws.chunks_mut(b).zip(held.chunks_mut(b)).zip(part.iter_mut()))
-                .enumerate()
-                .for_each(|(k, x)| gather((first + k, x)))
-        };
-        match &self.pool {
-            Some(pool) => pool.install(|| {
-                let s = span * b;
-                vel.par_chunks_mut(s)
-                    .zip(acc.par_chunks_mut(s))
-                    .zip(ws.par_chunks_mut(s).zip(held.par_chunks_mut(s)).zip(parts.par_chunks_mut(span)))
-                    .enumerate()
-                    .for_each(|(si, x)| gather_run(si * span, x))
-            }),
-            None => gather_run(0, ((&mut vel[..], &mut acc[..]), ((&mut ws[..], &mut held[..]), &mut parts[..]))),
-        }
-        let mut force = [0.0; 4];
-        let mut stiff = [0.0; 4];
-        let mut count = [0u32; 4];
-        for p in &self.grain_partials {
-            for w in 0..4 {
-                force[w] += p.wall_force[w];
-                stiff[w] += p.wall_stiffness[w];
-                count[w] += p.wall_contacts[w];
+        let touching = &mut self.wall_touching;
+        match &self.team {
+            Some(team) => {
+                let cuts = &*gather_cuts;
+                let spans: Vec<_> = cuts
+                    .iter()
+                    .copied()
+                    .zip(
+                        split_mut(vel, cuts)
+                            .into_iter()
+                            .zip(split_mut(acc, cuts))
+                            .zip(
+                                split_mut(ws, cuts)
+                                    .into_iter()
+                                    .zip(split_mut(held, cuts))
+                                    .zip(parts.iter_mut().zip(touching.iter_mut())),
+                            ),
+                    )
+                    .collect();
+                team.for_each(spans, |_, x| gather(x))
             }
+            None => gather((
+                0,
+                ((&mut vel[..], &mut acc[..]), ((&mut ws[..], &mut held[..]), (&mut parts[0], &mut touching[0]))),
+            )),
         }
+        let (force, stiff, count) = walls::wall_sums(&self.wall_slots, self.wall_touching.iter().flatten());
         self.walls.force = force;
         self.walls.stiffness = stiff;
         self.walls.contacts = count;
@@ -512,29 +434,6 @@ mod tests {
             }
         }
         (w, touching, cleared)
-    }
-
-    #[test]
-    fn pair_spans_cut_the_list_in_order_by_cost() {
-        let n_blocks = 10;
-        let mut pairs = vec![super::super::neighbors::PairSlot::default(); n_blocks * PAIR_BLOCK - 17];
-        let mut results = vec![[0.0; 4]; pairs.len()];
-        let mut parts = vec![BlockPartial::default(); n_blocks];
-        // the first three blocks are expensive: 60 of 67 cost units
-        for (k, p) in parts.iter_mut().enumerate() {
-            p.cost = if k < 3 { 20 } else { 1 };
-        }
-        let len = pairs.len();
-        for (threads, cuts) in [(1, vec![n_blocks]), (2, vec![2, n_blocks - 2]), (3, vec![1, 1, n_blocks - 2])] {
-            let spans = pair_spans(&mut pairs, &mut results, &mut parts, threads);
-            assert_eq!(spans.iter().map(|s| s.2.len()).collect::<Vec<_>>(), cuts, "{threads} threads");
-            assert_eq!(spans.iter().map(|s| s.0.len()).sum::<usize>(), len);
-            for (p, r, b) in &spans {
-                assert_eq!(p.len(), r.len());
-                // whole blocks, but for the list's last, short one
-                assert_eq!(p.len().div_ceil(PAIR_BLOCK), b.len());
-            }
-        }
     }
 
     #[test]

@@ -14,6 +14,7 @@
 //! resting on a wall.
 
 use super::config::{BoxWalls, MaterialParams, ServoParams, WallControl};
+use super::step::GRAIN_BLOCK;
 use crate::contact::{normal_force, wall_characteristic_length};
 use crate::geometry::{halfplane_overlap, UnitPolygon};
 use quadron::model::Wall;
@@ -207,6 +208,48 @@ pub fn wall_contact(
         },
     };
     (f, ra[0] * f[1] - ra[1] * f[0] + tau_visc)
+}
+
+/// Total normal force Σ F_n [N], stiffness Σ Y·w/l [N/m] and contact count on each wall, from
+/// the wall slots after a gather, over the grains in contact with a wall (`touching`, ascending:
+/// the gather lists them). The sums run over blocks of [`GRAIN_BLOCK`] grains, each summed in
+/// grain order from 0 and added in block order: a fixed order, whatever the threads of the
+/// gather, and the order in which the gather summed them per block until session 8, so the bits
+/// did not change (a block without a contact would add +0 to a sum of non-negative terms, which
+/// leaves it as it is). Reading only the listed grains keeps the serial part of the step short:
+/// scanning every grain's `wall_held` byte instead took ~2 % of the step on two threads (perf),
+/// most of it fetching the bytes the other core had written.
+pub fn wall_sums<'a>(
+    slots: &[[WallSlot; 4]],
+    touching: impl IntoIterator<Item = &'a u32>,
+) -> ([f64; 4], [f64; 4], [u32; 4]) {
+    let (mut force, mut stiff, mut count) = ([0.0; 4], [0.0; 4], [0u32; 4]);
+    let (mut bf, mut bk) = ([0.0; 4], [0.0; 4]);
+    let mut block = usize::MAX;
+    for &k in touching {
+        let k = k as usize;
+        if k / GRAIN_BLOCK != block {
+            for w in 0..4 {
+                force[w] += bf[w];
+                stiff[w] += bk[w];
+            }
+            (bf, bk) = ([0.0; 4], [0.0; 4]);
+            block = k / GRAIN_BLOCK;
+        }
+        let s = &slots[k];
+        for w in 0..4 {
+            if s[w].area > 0.0 {
+                bf[w] += s[w].fnorm;
+                bk[w] += s[w].stiffness;
+                count[w] += 1;
+            }
+        }
+    }
+    for w in 0..4 {
+        force[w] += bf[w];
+        stiff[w] += bk[w];
+    }
+    (force, stiff, count)
 }
 
 #[cfg(test)]
