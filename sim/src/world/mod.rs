@@ -87,7 +87,7 @@ pub struct World {
     pair_partials: Vec<BlockPartial>,
     /// On one thread, the pair forces summed per grain by the pair loop itself
     /// (Σ F, Σ τ in [`step`]'s order), so that the gather need not read them back pair by
-    /// pair; unused with a pool.
+    /// pair; unused with a team of step threads.
     pair_sums: Vec<[f64; 3]>,
 }
 

@@ -56,7 +56,7 @@ pub struct NeighborList {
     pub pairs: Vec<PairSlot>,
     /// Per pair, the last step's force by i on j and the torques on i and j:
     /// [F_x, F_y, τ_i, τ_j] [N, N, N m, N m] (kept apart from the slots: the gather reads only
-    /// these 32 bytes per pair). Written with a thread pool only: on one thread the pair loop
+    /// these 32 bytes per pair). Written with step threads only: on one thread the pair loop
     /// sums the forces per grain itself and these stay zero.
     pub results: Vec<[f64; 4]>,
     /// Pair entries of grain g: `adj[adj_start[g]..adj_start[g + 1]]`, each `pair << 1 | role`
