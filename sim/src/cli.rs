@@ -48,7 +48,9 @@ pub struct RecordArgs {
     /// Number of grains (→ grains.count).
     #[arg(long, value_name = "P")]
     pub particles: Option<u32>,
-    /// Worker threads of the engine (results are identical for any count).
+    /// Step threads of the engine (results are identical for any count). They spin briefly
+    /// between the loops of a step: give them cores of their own (more threads than free
+    /// cores still work, but slower).
     #[arg(long, value_name = "T", default_value_t = 1)]
     pub threads: usize,
     /// Overwrite an existing output file.
@@ -144,7 +146,8 @@ pub struct CampaignArgs {
     /// Grain count of every run (default: the preset's).
     #[arg(long, value_name = "P")]
     pub particles: Option<u32>,
-    /// Engine threads per run.
+    /// Engine threads per run; keep jobs × threads within the cores (the step threads spin
+    /// briefly between loops, and runs sharing cores lose time).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
     /// Runs at once (local), or the Slurm array throttle (0: none).

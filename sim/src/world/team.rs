@@ -15,7 +15,9 @@
 //! that has not started a loop by the time the caller has done every item is not waited for:
 //! the caller closes that loop for it. So a team of more threads than free cores (several
 //! worlds on few cores, `--threads` above the core count) does not wait at every loop for a
-//! thread that the scheduler has not run yet.
+//! thread that the scheduler has not run yet. It still loses time there, to the spinning:
+//! two `sim record --preset tiny` runs of two threads each at once on two cores took 7.9 s
+//! against 4.2 s with rayon (session 8), where one run alone takes 3.1–5.2 s.
 
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
