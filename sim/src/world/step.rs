@@ -18,9 +18,9 @@
 //!
 //! Determinism: the per-grain sums run over a fixed order (a grain's pairs in list order),
 //! the reductions over grains (wall forces, [`walls::wall_sums`]) run over fixed blocks of
-//! [`GRAIN_BLOCK`] grains summed in block order after the loops, and the per-span partials are
-//! maxima and flags, so the result is bit-identical for any thread count and any cut of the
-//! work ([`spans`]).
+//! [`walls::GRAIN_BLOCK`] grains summed in block order after the loops, and the per-span
+//! partials are maxima and flags, so the result is bit-identical for any thread count and any
+//! cut of the work ([`spans`]).
 //!
 //! The loops run on the world's [`Team`](super::team::Team) of step threads, which stay awake
 //! between the loops of a step (a general pool puts its idle workers to sleep and wakes them
@@ -34,9 +34,6 @@ use crate::geometry::angle::wrap_angle;
 use crate::geometry::Scratch;
 use std::cell::RefCell;
 
-/// Grains per block of the wall-force sums (fixed: it fixes the reduction order, see
-/// [`walls::wall_sums`]).
-pub const GRAIN_BLOCK: usize = 256;
 /// Pairs per block in the pair loop: the unit of the pair spans' cut (see
 /// [`spans::pair_spans`]; it fixes no result). 64 rather than 256 since session 8: a pile of 150
 /// grains has only ~2 blocks of 256, and one thread got most of the pair work.
@@ -253,8 +250,10 @@ impl World {
         // |v|·Δt > f·r ⇔ |v|²·Δt² > f²·r²: no square root or division per grain
         let (dt2, step_limit2) = (dt * dt, self.limits.max_step_fraction * self.limits.max_step_fraction);
         // the gather's spans, of equal time by the last step's (see `spans::balance_cuts`)
-        let times: Vec<u64> = self.grain_partials.iter().map(|p| p.cost as u64).collect();
-        spans::balance_cuts(&mut self.gather_cuts, &times, self.grains.len());
+        if self.team.is_some() {
+            let times: Vec<u64> = self.grain_partials.iter().map(|p| p.cost as u64).collect();
+            spans::balance_cuts(&mut self.gather_cuts, &times, self.grains.len());
+        }
         let gather_cuts = &self.gather_cuts;
         let g = &mut self.grains;
         // shared read-only columns; `vel` and `acc` are borrowed exclusively below

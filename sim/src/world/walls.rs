@@ -14,7 +14,6 @@
 //! resting on a wall.
 
 use super::config::{BoxWalls, MaterialParams, ServoParams, WallControl};
-use super::step::GRAIN_BLOCK;
 use crate::contact::{normal_force, wall_characteristic_length};
 use crate::geometry::{halfplane_overlap, UnitPolygon};
 use quadron::model::Wall;
@@ -209,6 +208,10 @@ pub fn wall_contact(
     };
     (f, ra[0] * f[1] - ra[1] * f[0] + tau_visc)
 }
+
+/// Grains per block of the wall-force sums (fixed: it fixes the reduction order, see
+/// [`wall_sums`]).
+pub const GRAIN_BLOCK: usize = 256;
 
 /// Total normal force Σ F_n [N], stiffness Σ Y·w/l [N/m] and contact count on each wall, from
 /// the wall slots after a gather, over the grains in contact with a wall (`touching`, ascending:
