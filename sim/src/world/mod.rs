@@ -48,8 +48,8 @@ struct BlockPartial {
     bad: bool,
     max_overlap: f64,
     /// The block's or span's time in the last step's pair loop or gather [ns] (≥ 1), for
-    /// cutting the next step's loop into spans of equal time (see `spans::pair_spans` and
-    /// `spans::balance_cuts`); it changes no result.
+    /// cutting the next step's loop into spans of equal time (see `spans::block_cuts`); it
+    /// changes no result.
     cost: u32,
 }
 
@@ -77,12 +77,12 @@ pub struct World {
     threads: usize,
     /// The step threads (threads > 1).
     team: Option<team::Team>,
-    /// Per thread: the last step's partials of its span of grains.
+    /// Per block of [`step::GRAIN_CHUNK`] grains (with step threads; on one thread only the
+    /// first is used, for all grains): the last step's partials of the kick–drift and gather
+    /// loops.
     grain_partials: Vec<BlockPartial>,
-    /// Where the gather's grain spans start and end (see `spans::balance_cuts`).
-    gather_cuts: Vec<usize>,
-    /// Per thread: the grains of its gather span in contact with a wall, ascending (for
-    /// [`walls::wall_sums`]).
+    /// Per block of grains as in `grain_partials`: the grains in contact with a wall,
+    /// ascending (for [`walls::wall_sums`]).
     wall_touching: Vec<Vec<u32>>,
     pair_partials: Vec<BlockPartial>,
     /// On one thread, the pair forces summed per grain by the pair loop itself
@@ -161,9 +161,8 @@ impl World {
             limits: StabilityLimits::default(),
             threads,
             team,
-            grain_partials: vec![BlockPartial::default(); threads],
-            gather_cuts: spans::grain_cuts(n, threads),
-            wall_touching: vec![Vec::new(); threads],
+            grain_partials: vec![BlockPartial::default(); n.div_ceil(step::GRAIN_CHUNK)],
+            wall_touching: vec![Vec::new(); n.div_ceil(step::GRAIN_CHUNK)],
             pair_partials: Vec::new(),
             pair_sums: Vec::new(),
         };

@@ -18,16 +18,16 @@
 //!
 //! Determinism: the per-grain sums run over a fixed order (a grain's pairs in list order),
 //! the reductions over grains (wall forces, [`walls::wall_sums`]) run over fixed blocks of
-//! [`walls::GRAIN_BLOCK`] grains summed in block order after the loops, and the per-span
-//! partials are maxima and flags, so the result is bit-identical for any thread count and any
-//! cut of the work ([`spans`]).
+//! [`walls::GRAIN_BLOCK`] grains summed in block order after the loops, and the per-block
+//! partials are maxima and flags, so the result is bit-identical for any thread count, any
+//! cut of the work and any thread taking any block ([`spans`]).
 //!
 //! The loops run on the world's [`Team`](super::team::Team) of step threads, which stay awake
 //! between the loops of a step (a general pool puts its idle workers to sleep and wakes them
 //! at every loop).
 
 use super::pairs::compute_pair_certified;
-use super::spans::{self, pair_spans, split, split_mut};
+use super::spans;
 use super::walls::{self, wall_contact};
 use super::{BlockPartial, Instability, SimError, World};
 use crate::geometry::angle::wrap_angle;
@@ -35,9 +35,14 @@ use crate::geometry::Scratch;
 use std::cell::RefCell;
 
 /// Pairs per block in the pair loop: the unit of the pair spans' cut (see
-/// [`spans::pair_spans`]; it fixes no result). 64 rather than 256 since session 8: a pile of 150
+/// [`spans::block_cuts`]; it fixes no result). 64 rather than 256 since session 8: a pile of 150
 /// grains has only ~2 blocks of 256, and one thread got most of the pair work.
 pub const PAIR_BLOCK: usize = 64;
+
+/// Grains per block in the kick–drift and gather loops with step threads (the unit of the
+/// threads' ranges and of the work they take from each other, see
+/// [`Team::for_each_owned`](super::team::Team::for_each_owned); it fixes no result).
+pub const GRAIN_CHUNK: usize = 64;
 
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
@@ -136,21 +141,23 @@ impl World {
         let travel = &mut self.nl.travel;
         match &self.team {
             Some(team) => {
-                // one span of grains per thread (see [`spans`])
-                let cuts = spans::grain_cuts(radius.len(), team.threads());
-                let spans: Vec<_> = split_mut(&mut g.pos, &cuts)
-                    .into_iter()
-                    .zip(split_mut(&mut g.theta, &cuts))
-                    .zip(split_mut(&mut g.vel, &cuts))
-                    .zip(split(&g.acc, &cuts))
+                // blocks of grains, each thread owning the blocks it gathered in the last step
+                // (see `spans::block_cuts`)
+                let cuts = spans::block_cuts(parts, team.threads());
+                let gb = GRAIN_CHUNK;
+                let blocks: Vec<Drift<'_>> = g
+                    .pos
+                    .chunks_mut(gb)
+                    .zip(g.theta.chunks_mut(gb))
+                    .zip(g.vel.chunks_mut(gb))
+                    .zip(g.acc.chunks(gb))
                     .zip(
-                        split(refp, &cuts)
-                            .into_iter()
+                        refp.chunks(gb)
                             .zip(parts.iter_mut())
-                            .zip(split_mut(travel, &cuts).into_iter().zip(split(radius, &cuts))),
+                            .zip(travel.chunks_mut(gb).zip(radius.chunks(gb))),
                     )
                     .collect();
-                team.for_each(spans, |_, x| work(x))
+                team.for_each_owned(blocks, &cuts, work)
             }
             None => work((
                 (((&mut g.pos[..], &mut g.theta[..]), &mut g.vel[..]), &g.acc[..]),
@@ -180,7 +187,7 @@ impl World {
         let pair_work = |((block, res), part): PairBlock<'_>| {
             SCRATCH.with(|s| {
                 let s = &mut *s.borrow_mut();
-                // the block's time, for the next step's cut (see `pair_spans`)
+                // the block's time, for the next step's cut (see `spans::block_cuts`)
                 let t0 = std::time::Instant::now();
                 let mut mx: f64 = 0.0;
                 for (slot, out) in block.iter_mut().zip(res.iter_mut()) {
@@ -194,14 +201,13 @@ impl World {
         let results = &mut self.nl.results;
         let pparts = &mut self.pair_partials;
         let pb = PAIR_BLOCK;
-        let pair_run = |(block, res): (&mut [super::neighbors::PairSlot], &mut [[f64; 4]]), part: &mut [BlockPartial]| {
-            block.chunks_mut(pb).zip(res.chunks_mut(pb)).zip(part.iter_mut()).for_each(pair_work)
-        };
         let sums = &mut self.pair_sums;
         match &self.team {
             Some(team) => {
-                let spans = pair_spans(pairs, results, pparts, self.threads);
-                team.for_each(spans, |_, (a, r, p)| pair_run((a, r), p))
+                let cuts = spans::block_cuts(pparts, self.threads);
+                let blocks: Vec<PairBlock<'_>> =
+                    pairs.chunks_mut(pb).zip(results.chunks_mut(pb)).zip(pparts.iter_mut()).collect();
+                team.for_each_owned(blocks, &cuts, pair_work)
             }
             None => {
                 // One thread: each pair adds its force straight to its two grains' sums,
@@ -249,19 +255,13 @@ impl World {
         let gravity = self.gravity;
         // |v|·Δt > f·r ⇔ |v|²·Δt² > f²·r²: no square root or division per grain
         let (dt2, step_limit2) = (dt * dt, self.limits.max_step_fraction * self.limits.max_step_fraction);
-        // the gather's spans, of equal time by the last step's (see `spans::balance_cuts`)
-        if self.team.is_some() {
-            let times: Vec<u64> = self.grain_partials.iter().map(|p| p.cost as u64).collect();
-            spans::balance_cuts(&mut self.gather_cuts, &times, self.grains.len());
-        }
-        let gather_cuts = &self.gather_cuts;
         let g = &mut self.grains;
         // shared read-only columns; `vel` and `acc` are borrowed exclusively below
         let (pos_c, theta_c, radius_c, shape_c, shapes_c) =
             (&g.pos, &g.theta, &g.radius, &g.shape, &g.shapes);
         let (mass_c, inv_mass_c, inv_inertia_c, area_c) =
             (&g.mass, &g.inv_mass, &g.inv_inertia, &g.area);
-        // the first grain of a span, its columns and its partial
+        // a block of grains (its index), its columns and its partial
         type GatherSpan<'a> = (
             usize,
             (
@@ -269,9 +269,10 @@ impl World {
                 ((&'a mut [[walls::WallSlot; 4]], &'a mut [u8]), (&'a mut BlockPartial, &'a mut Vec<u32>)),
             ),
         );
-        let gather = |(base, ((vel, acc), ((ws, held), (part, touching)))): GatherSpan<'_>| {
+        let gather = |(block, ((vel, acc), ((ws, held), (part, touching)))): GatherSpan<'_>| {
+            let base = block * GRAIN_CHUNK;
             touching.clear();
-            // the span's time, for the next step's cut (see `spans::balance_cuts`)
+            // the block's time, for the next step's cut (see `spans::block_cuts`)
             let t0 = std::time::Instant::now();
             let mut out = BlockPartial::default();
             for k in 0..vel.len() {
@@ -367,23 +368,18 @@ impl World {
         let touching = &mut self.wall_touching;
         match &self.team {
             Some(team) => {
-                let cuts = &*gather_cuts;
-                let spans: Vec<_> = cuts
-                    .iter()
-                    .copied()
+                let cuts = spans::block_cuts(parts, team.threads());
+                let gb = GRAIN_CHUNK;
+                let blocks: Vec<GatherSpan<'_>> = (0..)
                     .zip(
-                        split_mut(vel, cuts)
-                            .into_iter()
-                            .zip(split_mut(acc, cuts))
-                            .zip(
-                                split_mut(ws, cuts)
-                                    .into_iter()
-                                    .zip(split_mut(held, cuts))
-                                    .zip(parts.iter_mut().zip(touching.iter_mut())),
-                            ),
+                        vel.chunks_mut(gb).zip(acc.chunks_mut(gb)).zip(
+                            ws.chunks_mut(gb)
+                                .zip(held.chunks_mut(gb))
+                                .zip(parts.iter_mut().zip(touching.iter_mut())),
+                        ),
                     )
                     .collect();
-                team.for_each(spans, |_, x| gather(x))
+                team.for_each_owned(blocks, &cuts, gather)
             }
             None => gather((
                 0,

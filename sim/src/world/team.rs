@@ -1,23 +1,23 @@
 //! A fixed team of step threads that stay awake between the parallel loops of a step.
 //!
-//! A step has three parallel loops (kick–drift, pairs, gather) of ~50–150 µs each on two
+//! A step has three parallel loops (kick–drift, pairs, gather) of ~30–200 µs each on two
 //! threads, with a few µs of serial work between them. A general pool (rayon) puts an idle
 //! worker to sleep after a few rounds of looking for work, and waking it costs a system call
 //! and a scheduler round trip at every loop. The team instead keeps its helper threads
-//! spinning for [`SPIN`] after each loop, so that the next loop starts at once, and lets them
-//! sleep (park) only after that, so that a world waiting on the protocol or the recorder does
-//! not hold a core; the caller waiting for the helpers to finish a loop does the same.
+//! spinning for [`SPIN`] after each loop, so that the next loop starts at once, then yielding
+//! their core between checks until [`YIELD_UNTIL`], and lets them sleep (park) only after
+//! that, so that a world waiting on the protocol or the recorder does not hold a core; the
+//! caller waiting for the helpers to finish a loop does the same.
 //!
 //! [`Team::run`] hands one closure to every thread, itself included as thread 0, and returns
-//! once every thread that started it has finished it; [`Team::for_each`] hands out items.
-//! Thread t takes item t first, so that while all threads run, each keeps working on the same
-//! grains from step to step and finds them in its own cache; then any item left. A helper
-//! that has not started a loop by the time the caller has done every item is not waited for:
-//! the caller closes that loop for it. So a team of more threads than free cores (several
-//! worlds on few cores, `--threads` above the core count) does not wait at every loop for a
-//! thread that the scheduler has not run yet. It still loses time there, to the spinning:
-//! two `sim record --preset tiny` runs of two threads each at once on two cores took 7.9 s
-//! against 4.2 s with rayon (session 8), where one run alone takes 3.1–5.2 s.
+//! once every thread that started it has finished it; [`Team::for_each_owned`] hands out
+//! items. Thread t owns a range of the items, the same from step to step, so that while all
+//! threads run each keeps working on the same grains and finds them in its own cache; a thread
+//! done with its own range takes the items next to it that another has not reached yet. A
+//! helper that has not started a loop by the time the caller has done every item is not
+//! waited for: the caller closes that loop for it. So a team of more threads than free cores
+//! (several worlds on few cores, `--threads` above the core count) does not wait at every loop
+//! for a thread that the scheduler has not run yet, and while it waits it yields its core.
 
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -25,11 +25,26 @@ use std::sync::{Arc, Mutex};
 use std::thread::{JoinHandle, Thread};
 use std::time::{Duration, Instant};
 
-/// How long a waiting thread spins before it parks (sleeps until woken): longer than the serial
-/// work between the loops of a step (a few µs), shorter than a time slice.
+/// How long a waiting thread spins before it starts yielding its core: longer than the serial
+/// work between the loops of a step (a few µs).
 pub const SPIN: Duration = Duration::from_micros(30);
 
-/// Spin until `ready()` holds or [`SPIN`] has passed; returns whether it holds.
+/// How long a waiting thread keeps waiting, spinning and yielding its core to any other thread
+/// that is ready to run on it (`sched_yield`), before it parks (sleeps until woken): about
+/// the time of a few steps, shorter than a time slice.
+///
+/// Measured (session 9, `examples/fingerprint`, N = 6 bench pile, 2 threads, 2000 steps):
+/// parking after 30 µs of spinning, as before, put ~1800 context switches into the 2000 steps
+/// (a thread that had to wait a little longer than 30 µs, at a rebuild of the neighbour list
+/// or behind the other thread, then paid a wake-up through the kernel); with 1 ms there are ~50.
+/// Medians of twelve alternating runs: 0.778 s parking after 30 µs, 0.671 s spinning 300 µs,
+/// 0.629 s spinning 30 µs and yielding up to 1 ms. Yielding, unlike spinning, lets runs that
+/// share cores (more step threads than cores) go on: two 2-thread runs at once on two cores
+/// took 0.56–0.63 s with it, 0.59–0.65 s parking after 30 µs and 0.81–0.95 s spinning 300 µs.
+pub const YIELD_UNTIL: Duration = Duration::from_millis(1);
+
+/// Wait until `ready()` holds or [`YIELD_UNTIL`] has passed (spinning for [`SPIN`], then
+/// yielding the core between checks); returns whether it holds.
 #[inline]
 fn spin_until(ready: impl Fn() -> bool) -> bool {
     let start = Instant::now();
@@ -39,8 +54,15 @@ fn spin_until(ready: impl Fn() -> bool) -> bool {
             return true;
         }
         round = round.wrapping_add(1);
-        if round % 64 == 0 && start.elapsed() > SPIN {
-            return false;
+        if round % 64 == 0 {
+            let waited = start.elapsed();
+            if waited > YIELD_UNTIL {
+                return false;
+            }
+            if waited > SPIN {
+                std::thread::yield_now();
+                continue;
+            }
         }
         std::hint::spin_loop();
     }
@@ -140,20 +162,64 @@ impl Team {
         }
     }
 
-    /// Run `f(i, items[i])` once for every item, each on one of the threads: thread t takes
-    /// item t first, then any item no thread has taken yet, in order.
-    pub fn for_each<T: Send>(&self, items: Vec<T>, f: impl Fn(usize, T) + Sync) {
+    /// Run `f(items[i])` once for every item, each on one of the threads. Thread t owns the
+    /// items `cuts[t]..cuts[t + 1]`: an even thread takes them front to back, an odd one back
+    /// to front, so that two neighbouring threads both end at the cut between them. A thread
+    /// that has run out of its own items takes the last items the other threads have left, the
+    /// neighbour that ends at the same cut first. So each thread keeps its own part of the
+    /// work from step to step (and finds its data in its own cache), and a thread that is
+    /// slower in this loop, for whatever reason (an interrupt, a busy neighbour on its core, a
+    /// cut that was a little off), hands the end of its range, next to the other thread's, to
+    /// a faster one instead of making it wait.
+    ///
+    /// `cuts` must start at 0, end at `items.len()`, not decrease, and have one range per
+    /// thread (`threads() + 1` entries); otherwise every thread takes items from the front.
+    pub fn for_each_owned<T: Send>(&self, items: Vec<T>, cuts: &[usize], f: impl Fn(T) + Sync) {
+        let n = items.len();
         let cells: Vec<Mutex<Option<T>>> = items.into_iter().map(|x| Mutex::new(Some(x))).collect();
         let take = |i: usize| cells[i].lock().unwrap_or_else(|e| e.into_inner()).take();
-        self.run(&|t| {
-            if t < cells.len() {
-                if let Some(x) = take(t) {
-                    f(t, x);
+        // run items `i` in order until one is found taken: the owner of a range takes a prefix
+        // of its order and the others a suffix (the first to find the last item free takes on
+        // until it meets a taken one; any later one finds the last item taken and stops), so
+        // when either finds a taken item, everything beyond it is taken
+        let run_until_taken = |order: &mut dyn Iterator<Item = usize>| {
+            for i in order {
+                match take(i) {
+                    Some(x) => f(x),
+                    None => break,
                 }
             }
-            for i in 0..cells.len() {
-                if let Some(x) = take(i) {
-                    f(i, x);
+        };
+        let threads = self.threads();
+        let valid = cuts.len() == threads + 1
+            && cuts.first() == Some(&0)
+            && cuts.last() == Some(&n)
+            && cuts.windows(2).all(|w| w[0] <= w[1]);
+        self.run(&|t| {
+            if !valid {
+                (0..n).filter_map(take).for_each(&f);
+                return;
+            }
+            let range = |o: usize| cuts[o]..cuts[o + 1];
+            // the owner's order: forward for even threads, backward for odd ones
+            if t % 2 == 0 {
+                run_until_taken(&mut range(t));
+            } else {
+                run_until_taken(&mut range(t).rev());
+            }
+            // the others' ranges, nearest first, the neighbour that shares our end first, each
+            // from the end its owner reaches last
+            for d in 1..threads {
+                let sides = if t % 2 == 0 { [t + d, t.wrapping_sub(d)] } else { [t.wrapping_sub(d), t + d] };
+                for o in sides {
+                    if o >= threads {
+                        continue;
+                    }
+                    if o % 2 == 0 {
+                        run_until_taken(&mut range(o).rev());
+                    } else {
+                        run_until_taken(&mut range(o));
+                    }
                 }
             }
         });
@@ -303,17 +369,24 @@ mod tests {
     }
 
     #[test]
-    fn for_each_runs_every_item_once_with_more_threads_than_cores() {
+    fn for_each_owned_runs_every_item_once_with_more_threads_than_cores() {
         let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-        for threads in [2, cores + 2] {
+        for threads in [2, 3, cores + 2] {
             let team = Team::new(threads).unwrap();
             let mut data = vec![0u64; 1000];
             for round in 1..=2000u64 {
-                let spans: Vec<&mut [u64]> = data.chunks_mut(1000 / threads + 1).collect();
-                let width = spans[0].len();
-                team.for_each(spans, |i, span| {
-                    for (k, x) in span.iter_mut().enumerate() {
-                        *x += round * (i * width + k) as u64;
+                let items: Vec<(usize, &mut [u64])> = (0..).step_by(7).zip(data.chunks_mut(7)).collect();
+                let n = items.len();
+                // equal ranges, skewed ranges with empty ones, and cuts that do not fit (all
+                // threads then take from the front)
+                let cuts: Vec<usize> = match round % 3 {
+                    0 => (0..=threads).map(|k| n * k / threads).collect(),
+                    1 => (0..=threads).map(|k| if k == threads { n } else { k * k }).collect(),
+                    _ => vec![0, n],
+                };
+                team.for_each_owned(items, &cuts, |(start, block)| {
+                    for (k, x) in block.iter_mut().enumerate() {
+                        *x += round * (start + k) as u64;
                     }
                 });
             }
@@ -325,11 +398,29 @@ mod tests {
     }
 
     #[test]
+    fn a_thread_done_with_its_range_takes_what_a_slow_one_has_left() {
+        let team = Team::new(2).unwrap();
+        // the caller owns one quick item, the helper 99 slow ones
+        let ran_by_caller = AtomicU32::new(0);
+        let caller = std::thread::current().id();
+        let items: Vec<usize> = (0..100).collect();
+        team.for_each_owned(items, &[0, 1, 100], |i| {
+            if i > 0 {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            if std::thread::current().id() == caller {
+                ran_by_caller.fetch_add(1, Ordering::Relaxed);
+            }
+        });
+        assert!(ran_by_caller.load(Ordering::Relaxed) > 1);
+    }
+
+    #[test]
     fn helpers_park_after_spinning_and_wake_for_the_next_job() {
         let team = Team::new(2).unwrap();
         let n = AtomicU32::new(0);
         for _ in 0..3 {
-            std::thread::sleep(SPIN * 20);
+            std::thread::sleep(YIELD_UNTIL * 5);
             // the caller waits for the helper, which must wake up to run
             let woke = AtomicBool::new(false);
             team.run(&|t| {
@@ -366,7 +457,7 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(done.load(Ordering::Relaxed), 1);
         // the team still works
-        team.for_each(vec![1u32, 2], |_, x| {
+        team.for_each_owned(vec![1u32, 2], &[0, 1, 2], |x| {
             done.fetch_add(x, Ordering::Relaxed);
         });
         assert_eq!(done.load(Ordering::Relaxed), 4);
