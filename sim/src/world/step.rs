@@ -34,7 +34,7 @@ use crate::geometry::angle::wrap_angle;
 use crate::geometry::Scratch;
 use std::cell::RefCell;
 
-/// Pairs per block in the pair loop: the unit of the pair spans' cut (see
+/// Pairs per block in the pair loop: the unit of the threads' ranges of pairs (see
 /// [`spans::block_cuts`]; it fixes no result). 64 rather than 256 since session 8: a pile of 150
 /// grains has only ~2 blocks of 256, and one thread got most of the pair work.
 pub const PAIR_BLOCK: usize = 64;
@@ -262,14 +262,14 @@ impl World {
         let (mass_c, inv_mass_c, inv_inertia_c, area_c) =
             (&g.mass, &g.inv_mass, &g.inv_inertia, &g.area);
         // a block of grains (its index), its columns and its partial
-        type GatherSpan<'a> = (
+        type GatherBlock<'a> = (
             usize,
             (
                 (&'a mut [[f64; 3]], &'a mut [[f64; 3]]),
                 ((&'a mut [[walls::WallSlot; 4]], &'a mut [u8]), (&'a mut BlockPartial, &'a mut Vec<u32>)),
             ),
         );
-        let gather = |(block, ((vel, acc), ((ws, held), (part, touching)))): GatherSpan<'_>| {
+        let gather = |(block, ((vel, acc), ((ws, held), (part, touching)))): GatherBlock<'_>| {
             let base = block * GRAIN_CHUNK;
             touching.clear();
             // the block's time, for the next step's cut (see `spans::block_cuts`)
@@ -370,7 +370,7 @@ impl World {
             Some(team) => {
                 let cuts = spans::block_cuts(parts, team.threads());
                 let gb = GRAIN_CHUNK;
-                let blocks: Vec<GatherSpan<'_>> = (0..)
+                let blocks: Vec<GatherBlock<'_>> = (0..)
                     .zip(
                         vel.chunks_mut(gb).zip(acc.chunks_mut(gb)).zip(
                             ws.chunks_mut(gb)
