@@ -153,6 +153,84 @@ pub fn run_bench(
     })
 }
 
+/// The timed runs of one thread count in [`run_scaling`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThreadRuns {
+    pub threads: usize,
+    /// Wall-clock seconds of the `steps` steps, one per round.
+    pub seconds: Vec<f64>,
+    /// Contacts (grain–grain + grain–wall) after the last step (the same for every thread
+    /// count: the engine's results do not depend on it).
+    pub contacts: usize,
+}
+
+impl ThreadRuns {
+    /// Median of [`ThreadRuns::seconds`] (the mean of the middle two for an even count).
+    pub fn median_seconds(&self) -> f64 {
+        let mut v = self.seconds.clone();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        match n {
+            0 => f64::NAN,
+            _ if n % 2 == 1 => v[n / 2],
+            _ => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+        }
+    }
+}
+
+/// Result of [`run_scaling`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScalingReport {
+    pub grains: usize,
+    pub steps: usize,
+    pub rounds: usize,
+    /// Untimed preparation steps and their wall-clock seconds (see the module docs).
+    pub relax_steps: usize,
+    pub relax_seconds: f64,
+    /// One entry per thread count, in the order asked for.
+    pub runs: Vec<ThreadRuns>,
+}
+
+/// Compare thread counts on the reference workload: relax the scene once (untimed), then, in
+/// each of `rounds` rounds, time `steps` steps of a fresh world built from the relaxed pile (at
+/// rest) with each thread count of `threads`, the order rotated by one from round to round.
+///
+/// On a shared machine the speed of a core drifts by tens of per cent over seconds to minutes;
+/// runs of the thread counts taken in turn see the same drift, so the ratio of their medians
+/// is the scaling, where separate runs minutes apart are not comparable (`BENCHMARKS.md`,
+/// session 9). Every run starts from the same state, so all runs of all thread counts
+/// integrate the same steps to the bit.
+pub fn run_scaling(
+    scene: &Path,
+    sides: u32,
+    steps: usize,
+    threads: &[usize],
+    rounds: usize,
+) -> Result<ScalingReport, BenchError> {
+    let s = load_scene(scene)?;
+    let mut w = bench_world(&s, sides, 1)?;
+    let t_relax = Instant::now();
+    let relax_steps = w.relax_overlaps(BENCH_RELAX_TARGET, BENCH_RELAX_MAX_STEPS)?;
+    let relax_seconds = t_relax.elapsed().as_secs_f64();
+    let g = w.grains();
+    let relaxed: Vec<(f64, f64, f64, f64)> =
+        (0..g.len()).map(|k| (g.pos[k][0], g.pos[k][1], g.radius[k], g.theta[k])).collect();
+    let mut runs: Vec<ThreadRuns> =
+        threads.iter().map(|&t| ThreadRuns { threads: t, seconds: Vec::new(), contacts: 0 }).collect();
+    for round in 0..rounds {
+        for k in 0..runs.len() {
+            let run = &mut runs[(k + round) % threads.len()];
+            let mut w = bench_world(&relaxed, sides, run.threads)?;
+            let t0 = Instant::now();
+            w.run_steps(steps)?;
+            run.seconds.push(t0.elapsed().as_secs_f64());
+            let st = w.contact_stats();
+            run.contacts = (st.contacts + st.wall_contacts) as usize;
+        }
+    }
+    Ok(ScalingReport { grains: relaxed.len(), steps, rounds, relax_steps, relax_seconds, runs })
+}
+
 /// User + system CPU time of this process [s] from `/proc/self/stat` (fields 14 and 15, in
 /// clock ticks of USER_HZ = 100 on Linux); `None` where unavailable.
 pub fn process_cpu_seconds() -> Option<f64> {
@@ -181,6 +259,33 @@ mod tests {
             load_scene(&p),
             Err(BenchError::Parse { line: 1, .. })
         ));
+    }
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        let r = |seconds: Vec<f64>| ThreadRuns { threads: 1, seconds, contacts: 0 };
+        assert_eq!(r(vec![3.0, 1.0, 2.0]).median_seconds(), 2.0);
+        assert_eq!(r(vec![4.0, 1.0, 3.0, 2.0]).median_seconds(), 2.5);
+        assert!(r(vec![]).median_seconds().is_nan());
+    }
+
+    #[test]
+    fn scaling_runs_every_thread_count_every_round_on_the_same_state() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.txt");
+        // a short row of hexagons pressed into the floor, a little apart
+        let text: String = (0..12).map(|k| format!("{} 0.0020 0.0025 0.1\n", -0.1 + 0.0052 * k as f64)).collect();
+        std::fs::write(&p, text).unwrap();
+        let r = run_scaling(&p, 6, 20, &[1, 2], 3).unwrap();
+        assert_eq!((r.grains, r.steps, r.rounds), (12, 20, 3));
+        assert_eq!(r.runs.iter().map(|t| t.threads).collect::<Vec<_>>(), vec![1, 2]);
+        for t in &r.runs {
+            assert_eq!(t.seconds.len(), 3);
+            assert!(t.seconds.iter().all(|&s| s > 0.0));
+        }
+        // every grain rests on the floor: one wall contact each, whatever the thread count
+        assert_eq!(r.runs[0].contacts, r.runs[1].contacts);
+        assert_eq!(r.runs[0].contacts, 12, "{:?}", r.runs);
     }
 
     #[test]

@@ -80,9 +80,15 @@ pub struct BenchArgs {
     /// Steps to time.
     #[arg(long, default_value_t = 2000)]
     pub steps: usize,
-    /// Worker threads.
+    /// Worker threads; a comma-separated list (e.g. `1,2`) compares the counts, taking them in
+    /// turn in every round (see `--rounds`).
+    #[arg(long, value_name = "T[,T…]", value_delimiter = ',', default_value = "1")]
+    pub threads: Vec<usize>,
+    /// Rounds of timed runs: each round runs every thread count once, on a fresh world from
+    /// the same relaxed pile; the report gives each count's median and its ratio to the first
+    /// count's. With one round and one count, one world is timed right after its preparation.
     #[arg(long, default_value_t = 1)]
-    pub threads: usize,
+    pub rounds: usize,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -115,7 +121,10 @@ mod tests {
     fn bench_defaults() {
         let cli = Cli::try_parse_from(["sim", "bench", "--scene", "s.txt", "--sides", "6"]).unwrap();
         let Command::Bench(b) = cli.command else { panic!() };
-        assert_eq!((b.steps, b.threads, b.json), (2000, 1, false));
+        assert_eq!((b.steps, b.threads.clone(), b.rounds, b.json), (2000, vec![1], 1, false));
+        let cli = Cli::try_parse_from(["sim", "bench", "--scene", "s", "--sides", "6", "--threads", "1,2", "--rounds", "5"]).unwrap();
+        let Command::Bench(b) = cli.command else { panic!("not bench") };
+        assert_eq!((b.threads, b.rounds), (vec![1, 2], 5));
     }
 }
 
