@@ -2,7 +2,7 @@
 //!
 //! Every parallel loop of a step runs over blocks: of [`PAIR_BLOCK`](super::step::PAIR_BLOCK)
 //! pairs (pair forces) or of [`GRAIN_CHUNK`](super::step::GRAIN_CHUNK) grains (kick and drift,
-//! gather). Each thread owns one contiguous range of blocks, cut by [`block_cuts`] to equal
+//! gather). Each thread owns one contiguous range of blocks, cut by `block_cuts` to equal
 //! measured time, the same from step to step, so that each thread keeps integrating,
 //! evaluating and gathering the same grains and pairs and finds them in its own cache; what a
 //! thread has left of its range when another is done, the other takes

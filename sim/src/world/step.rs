@@ -35,7 +35,7 @@ use crate::geometry::Scratch;
 use std::cell::RefCell;
 
 /// Pairs per block in the pair loop: the unit of the threads' ranges of pairs (see
-/// [`spans::block_cuts`]; it fixes no result). 64 rather than 256 since session 8: a pile of 150
+/// `spans::block_cuts`; it fixes no result). 64 rather than 256 since session 8: a pile of 150
 /// grains has only ~2 blocks of 256, and one thread got most of the pair work.
 pub const PAIR_BLOCK: usize = 64;
 
