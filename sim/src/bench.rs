@@ -120,6 +120,22 @@ pub fn bench_world(
     World::new(cfg, &grains)
 }
 
+/// The world of the scene file as `sides`-gons on `threads` threads after the untimed
+/// preparation (see the module docs), with the preparation's steps and wall-clock seconds.
+fn prepared_world(scene: &Path, sides: u32, threads: usize) -> Result<(World, usize, f64), BenchError> {
+    let s = load_scene(scene)?;
+    let mut w = bench_world(&s, sides, threads)?;
+    let t_relax = Instant::now();
+    let relax_steps = w.relax_overlaps(BENCH_RELAX_TARGET, BENCH_RELAX_MAX_STEPS)?;
+    Ok((w, relax_steps, t_relax.elapsed().as_secs_f64()))
+}
+
+/// Contacts (grain–grain + grain–wall) of `w` now.
+fn contact_count(w: &World) -> usize {
+    let st = w.contact_stats();
+    (st.contacts + st.wall_contacts) as usize
+}
+
 /// Run the reference workload: `steps` steps of the scene as `sides`-gons on `threads` threads.
 pub fn run_bench(
     scene: &Path,
@@ -127,11 +143,7 @@ pub fn run_bench(
     steps: usize,
     threads: usize,
 ) -> Result<BenchReport, BenchError> {
-    let s = load_scene(scene)?;
-    let mut w = bench_world(&s, sides, threads)?;
-    let t_relax = Instant::now();
-    let relax_steps = w.relax_overlaps(BENCH_RELAX_TARGET, BENCH_RELAX_MAX_STEPS)?;
-    let relax_seconds = t_relax.elapsed().as_secs_f64();
+    let (mut w, relax_steps, relax_seconds) = prepared_world(scene, sides, threads)?;
     let c0 = process_cpu_seconds();
     let t0 = Instant::now();
     w.run_steps(steps)?;
@@ -140,13 +152,12 @@ pub fn run_bench(
         (Some(a), Some(b)) => Some(b - a),
         _ => None,
     };
-    let st = w.contact_stats();
     Ok(BenchReport {
         grains: w.grain_count(),
         steps,
         seconds,
         particle_steps_per_s: (w.grain_count() * steps) as f64 / seconds,
-        contacts: (st.contacts + st.wall_contacts) as usize,
+        contacts: contact_count(&w),
         cpu_seconds,
         relax_steps,
         relax_seconds,
@@ -207,11 +218,7 @@ pub fn run_scaling(
     threads: &[usize],
     rounds: usize,
 ) -> Result<ScalingReport, BenchError> {
-    let s = load_scene(scene)?;
-    let mut w = bench_world(&s, sides, 1)?;
-    let t_relax = Instant::now();
-    let relax_steps = w.relax_overlaps(BENCH_RELAX_TARGET, BENCH_RELAX_MAX_STEPS)?;
-    let relax_seconds = t_relax.elapsed().as_secs_f64();
+    let (w, relax_steps, relax_seconds) = prepared_world(scene, sides, 1)?;
     let g = w.grains();
     let relaxed: Vec<(f64, f64, f64, f64)> =
         (0..g.len()).map(|k| (g.pos[k][0], g.pos[k][1], g.radius[k], g.theta[k])).collect();
@@ -224,8 +231,7 @@ pub fn run_scaling(
             let t0 = Instant::now();
             w.run_steps(steps)?;
             run.seconds.push(t0.elapsed().as_secs_f64());
-            let st = w.contact_stats();
-            run.contacts = (st.contacts + st.wall_contacts) as usize;
+            run.contacts = contact_count(&w);
         }
     }
     Ok(ScalingReport { grains: relaxed.len(), steps, rounds, relax_steps, relax_seconds, runs })

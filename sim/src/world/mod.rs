@@ -140,6 +140,7 @@ impl World {
         };
         let skin = DEFAULT_SKIN_FRACTION * g.min_radius();
         let n = g.len();
+        let grain_blocks = n.div_ceil(step::GRAIN_CHUNK);
         let mut w = World {
             params: cfg.params,
             dt: cfg.dt,
@@ -161,8 +162,8 @@ impl World {
             limits: StabilityLimits::default(),
             threads,
             team,
-            grain_partials: vec![BlockPartial::default(); n.div_ceil(step::GRAIN_CHUNK)],
-            wall_touching: vec![Vec::new(); n.div_ceil(step::GRAIN_CHUNK)],
+            grain_partials: vec![BlockPartial::default(); grain_blocks],
+            wall_touching: vec![Vec::new(); grain_blocks],
             pair_partials: Vec::new(),
             pair_sums: Vec::new(),
         };
