@@ -122,11 +122,20 @@ pub struct BenchArgs {
     /// Directory for the MCAP and tables (default: a fresh directory under the system temp dir).
     #[arg(long)]
     pub dir: Option<PathBuf>,
+    /// Chunk compression of the benchmark recording: `zstd` (what `sim record` writes), `lz4` or
+    /// `none`; shows what the decode stage costs with each.
+    #[arg(long, default_value = "zstd", value_parser = parse_compression)]
+    pub compression: quadron::record::Compression,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
     pub analysis: AnalysisOpts,
+}
+
+/// Parse a chunk compression name (`zstd`, `lz4`, `none`).
+fn parse_compression(s: &str) -> Result<quadron::record::Compression, String> {
+    quadron::record::Compression::parse(s).ok_or_else(|| format!("unknown compression `{s}` (expected zstd, lz4 or none)"))
 }
 
 /// Options of the campaign statistics (shared by `stats` and `plot`).

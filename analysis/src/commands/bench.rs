@@ -4,7 +4,7 @@
 //!
 //! It builds a few distinct packings ([`crate::bench::jittered_lattice`], or discs from
 //! `--packing FILE`), writes `--frames` frames of them to an MCAP through the root crate's
-//! `RecordWriter` (zstd, as `sim` records; not timed), then times `cells analyze` on that file
+//! `RecordWriter` (zstd as `sim` records, or `--compression`; not timed), then times `cells analyze` on that file
 //! (wall clock, all worker threads). Stage times are CPU time summed over threads (thread CPU
 //! clocks, [`crate::cpu_clock`]).
 
@@ -26,6 +26,8 @@ const VARIANTS: u64 = 8;
 #[derive(Debug, serde::Serialize)]
 pub struct BenchResult {
     pub threads: usize,
+    /// Chunk compression of the recording (`zstd`, `lz4`, `none`).
+    pub compression: String,
     pub frames: u64,
     pub grains_per_frame: f64,
     pub contacts_per_frame: f64,
@@ -92,7 +94,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let variants = frames_for(args)?;
     let mcap = dir.join("bench.mcap");
     {
-        let mut w = RecordWriter::create(&mcap, WriteOptions { overwrite: true, ..Default::default() })
+        let mut w = RecordWriter::create(&mcap, WriteOptions { overwrite: true, compression: args.compression, ..Default::default() })
             .with_context(|| format!("cannot create {}", mcap.display()))?;
         let run = quadron::Run {
             schema_version: quadron::SCHEMA_VERSION,
@@ -143,6 +145,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let cells: u64 = s.cells_in_window;
     let r = BenchResult {
         threads: pool.current_num_threads(),
+        compression: format!("{:?}", args.compression).to_ascii_lowercase(),
         frames: o.frames,
         grains_per_frame: variants.iter().map(|f| f.grain_count()).sum::<usize>() as f64 / variants.len() as f64,
         contacts_per_frame: c / o.frames as f64,
@@ -161,7 +164,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             "cells bench: {} frames x {:.0} grains, {:.0} contacts/frame, {:.0} cells/frame, {} thread(s)",
             r.frames, r.grains_per_frame, r.contacts_per_frame, r.cells_per_frame, r.threads
         );
-        println!("end to end: {:.3} s wall, {:.2} M contacts/s (MCAP {:.1} MB)", r.wall_seconds, r.contacts_per_second / 1e6, mcap_bytes as f64 / 1e6);
+        println!(
+            "end to end: {:.3} s wall, {:.2} M contacts/s (MCAP {:.1} MB, {})",
+            r.wall_seconds,
+            r.contacts_per_second / 1e6,
+            mcap_bytes as f64 / 1e6,
+            r.compression
+        );
         if let (Some(t), Some(r)) = (r.cpu_seconds, r.contacts_per_cpu_second) {
             println!("CPU: {t:.3} s user+sys, {:.2} M contacts per CPU second", r / 1e6);
         }

@@ -1,0 +1,49 @@
+//! `cells bench` run as the real binary: the JSON report, `--compression`, and the tables it
+//! writes, which must not depend on how the recording's chunks were compressed.
+
+use std::path::Path;
+use std::process::Command;
+
+fn bench(dir: &Path, compression: &str) -> serde_json::Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_cells"))
+        .args(["bench", "--grains", "300", "--frames", "6", "--threads", "1", "--json", "--compression", compression])
+        .arg("--dir")
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn bench_tables_are_the_same_whatever_the_chunk_compression() {
+    let root = tempfile::tempdir().unwrap();
+    let mut reports = Vec::new();
+    for c in ["zstd", "lz4", "none"] {
+        let dir = root.path().join(c);
+        let r = bench(&dir, c);
+        assert_eq!(r["compression"], c);
+        assert_eq!(r["frames"], 6);
+        assert!(r["contacts_per_frame"].as_f64().unwrap() > 300.0, "{r}");
+        assert!(r["cells_per_frame"].as_f64().unwrap() > 100.0, "{r}");
+        reports.push((dir, r));
+    }
+    // uncompressed chunks are the largest file
+    let bytes = |i: usize| reports[i].1["mcap_bytes"].as_u64().unwrap();
+    assert!(bytes(2) > bytes(0) && bytes(2) > bytes(1), "zstd {} lz4 {} none {}", bytes(0), bytes(1), bytes(2));
+    for table in ["cells.parquet", "grains.parquet", "frames.parquet"] {
+        let want = std::fs::read(reports[0].0.join("tables").join(table)).unwrap();
+        for (dir, _) in &reports[1..] {
+            let got = std::fs::read(dir.join("tables").join(table)).unwrap();
+            assert!(got == want, "{table} differs between zstd and {}", dir.display());
+        }
+    }
+}
+
+#[test]
+fn bench_rejects_an_unknown_compression() {
+    let out = Command::new(env!("CARGO_BIN_EXE_cells")).args(["bench", "--frames", "1", "--compression", "brotli"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("unknown compression `brotli`"), "{err}");
+}
