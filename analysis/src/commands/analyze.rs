@@ -94,6 +94,9 @@ struct Feed<'a> {
     closed: bool,
     stop: Option<anyhow::Error>,
     decode_ns: u64,
+    /// Workers now blocked on the feed's condition variable: a change is signalled only when
+    /// there is one (every `notify_all` is a futex system call, ~10 µs on this VM's cores).
+    waiting: usize,
 }
 
 impl Feed<'_> {
@@ -195,6 +198,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
         closed: false,
         stop: None,
         decode_ns: 0,
+        waiting: 0,
     });
     let wake = std::sync::Condvar::new();
     let lock = || feed.lock().expect("frame feed poisoned");
@@ -245,8 +249,13 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                         sinks.flush(&mut buffers)?;
                     }
                     w.times.tables += clock.lap();
-                    feed_w.lock().expect("frame feed poisoned").in_flight -= 1;
-                    wake_w.notify_all();
+                    let mut f = feed_w.lock().expect("frame feed poisoned");
+                    f.in_flight -= 1;
+                    let waiting = f.waiting > 0;
+                    drop(f);
+                    if waiting {
+                        wake_w.notify_all();
+                    }
                 }
             }
             clock.lap();
@@ -289,14 +298,18 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                                         None => {
                                             f.walked = true;
                                             f.assemble(every);
-                                            wake.notify_all();
+                                            if f.waiting > 0 {
+                                                wake.notify_all();
+                                            }
                                             continue;
                                         }
                                     }
                                 }
                                 // other workers are decoding the last chunks, or the tables
                                 // are behind: wait for either
+                                f.waiting += 1;
                                 f = wake.wait(f).expect("frame feed poisoned");
+                                f.waiting -= 1;
                             }
                         };
                         match step {
@@ -308,8 +321,11 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                                 f.early.insert(c, d);
                                 f.assemble(every);
                                 f.decode_ns += t.lap();
+                                let waiting = f.waiting > 0;
                                 drop(f);
-                                wake.notify_all();
+                                if waiting {
+                                    wake.notify_all();
+                                }
                             }
                             Step::Analyse(seq, fr) => {
                                 let mut t = StageTimes::default();
