@@ -65,11 +65,11 @@ pub struct Faces {
     pub kind: Vec<FaceKind>,
     /// Number of grain visits k on the walk (the order, for interior cells).
     pub order: Vec<u32>,
-    /// Signed (counter-clockwise positive) area of the walk's polygon [m²].
+    /// Signed (counter-clockwise positive) area of the walk's polygon \[m²\].
     pub signed_area: Vec<f64>,
     /// Flags ([`NON_SIMPLE`], [`REPEATED_GRAIN`]).
     pub flags: Vec<u16>,
-    /// Mean of the walk's points [m] (summed in walk order while tracing, so that
+    /// Mean of the walk's points \[m\] (summed in walk order while tracing, so that
     /// [`crate::quadrons`] does not walk every cell again for its vertex-mean centroid).
     pub mean: Vec<[f64; 2]>,
     /// Walk of each half-edge.

@@ -8,13 +8,13 @@
 
 use std::time::Instant;
 
-/// A running lap timer on the calling thread's CPU clock [ns].
+/// A running lap timer on the calling thread's CPU clock \[ns\].
 pub struct CpuClock {
     last: u64,
     wall: Instant,
 }
 
-/// CPU time consumed by the calling thread so far [ns], or `None` where unsupported.
+/// CPU time consumed by the calling thread so far \[ns\], or `None` where unsupported.
 #[cfg(target_os = "linux")]
 pub fn thread_cpu_ns() -> Option<u64> {
     let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
@@ -37,7 +37,7 @@ impl CpuClock {
         CpuClock { last: thread_cpu_ns().unwrap_or(0), wall }
     }
 
-    /// Time since the previous lap (or the start) [ns], and restart.
+    /// Time since the previous lap (or the start) \[ns\], and restart.
     pub fn lap(&mut self) -> u64 {
         match thread_cpu_ns() {
             Some(now) => {

@@ -36,9 +36,9 @@ use crate::stress::wrap_deg;
 pub struct Ellipse {
     /// Aspect ratio α = a/b ≥ 1 [-].
     pub alpha: f64,
-    /// Major-axis angle θc in (−90°, 90°] [deg].
+    /// Major-axis angle θc in (−90°, 90°] \[deg\].
     pub theta_deg: f64,
-    /// Semi-major and semi-minor axes a ≥ b [m].
+    /// Semi-major and semi-minor axes a ≥ b \[m\].
     pub a: f64,
     pub b: f64,
     /// [`ELLIPSE_FALLBACK`], [`NO_ELLIPSE`] or 0.

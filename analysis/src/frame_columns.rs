@@ -23,7 +23,7 @@ pub struct Options {
     pub weight: CellWeight,
 }
 
-/// CPU time per stage [ns] (thread CPU clock, see [`crate::cpu_clock`]), accumulated over frames.
+/// CPU time per stage \[ns\] (thread CPU clock, see [`crate::cpu_clock`]), accumulated over frames.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StageTimes {
     pub decode: u64,

@@ -19,7 +19,7 @@
 //! 9. [`frame_analysis`] — one frame → column outputs ([`frame_columns`]).
 //! 10. [`tables`] — columns → Polars DataFrames → Parquet; [`summary`] — `summary.json`.
 //! 11. [`scene`] — Foxglove `SceneUpdate` of the cells and their ellipses.
-//! 12. [`bench`] — synthetic disordered packings and the stage-split throughput benchmark.
+//! 12. [`mod@bench`] — synthetic disordered packings and the stage-split throughput benchmark.
 //!
 //! Sign convention throughout: **compression positive**. Angles in outputs are in degrees.
 

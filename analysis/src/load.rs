@@ -20,22 +20,22 @@ pub struct FrameView<'a> {
     pub frame: &'a Frame,
     /// Number of grains n.
     pub n: usize,
-    /// Grain centre of mass x, y [m].
+    /// Grain centre of mass x, y \[m\].
     pub x: &'a [f32],
     pub y: &'a [f32],
-    /// Circum-radius [m].
+    /// Circum-radius \[m\].
     pub radius: &'a [f32],
     /// Contact endpoint indices: `ci` < n always, `cj` < n for grains, `n + w` for wall w.
     pub ci: Vec<u32>,
     pub cj: Vec<u32>,
-    /// Contact point [m], unit normal i→j, normal and tangential force by i on j [N].
+    /// Contact point \[m\], unit normal i→j, normal and tangential force by i on j \[N\].
     pub px: &'a [f32],
     pub py: &'a [f32],
     pub nx: &'a [f32],
     pub ny: &'a [f32],
     pub fnorm: &'a [f32],
     pub ftan: &'a [f32],
-    /// Box bounds [m] (left, right, bottom, top): from `/walls` when it describes a box, else
+    /// Box bounds \[m\] (left, right, bottom, top): from `/walls` when it describes a box, else
     /// the grains' bounding box grown by their radii.
     pub bounds: [f64; 4],
 }
@@ -159,7 +159,7 @@ impl<'a> FrameView<'a> {
         self.cj[k] as usize >= self.n
     }
 
-    /// Force exerted BY i ON j at contact k [N]: F = F_N n + F_T t with t = (−n_y, n_x).
+    /// Force exerted BY i ON j at contact k \[N\]: F = F_N n + F_T t with t = (−n_y, n_x).
     #[inline]
     pub fn force(&self, k: usize) -> [f64; 2] {
         let (nx, ny) = (self.nx[k] as f64, self.ny[k] as f64);
@@ -167,13 +167,13 @@ impl<'a> FrameView<'a> {
         [fnn * nx - ft * ny, fnn * ny + ft * nx]
     }
 
-    /// Contact point P [m].
+    /// Contact point P \[m\].
     #[inline]
     pub fn point(&self, k: usize) -> [f64; 2] {
         [self.px[k] as f64, self.py[k] as f64]
     }
 
-    /// Grain centre of mass [m].
+    /// Grain centre of mass \[m\].
     #[inline]
     pub fn centre(&self, g: usize) -> [f64; 2] {
         [self.x[g] as f64, self.y[g] as f64]

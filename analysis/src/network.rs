@@ -38,7 +38,7 @@ pub struct Network {
     /// precomputed in one pass with independent iterations, so that tracing a face follows one
     /// load per step instead of a chain of three.
     pub next: Vec<u32>,
-    /// The edge's point [m]: the contact point, or the box corner for corner edges.
+    /// The edge's point \[m\]: the contact point, or the box corner for corner edges.
     pub px: Vec<f64>,
     pub py: Vec<f64>,
     /// Number of connected components of the vertices that have at least one edge (the wall
@@ -64,7 +64,7 @@ pub fn pseudo_angle(dx: f64, dy: f64) -> f64 {
     }
 }
 
-/// Box corner between wall `w` and wall `w + 1` (mod 4) [m]: bottom–right, right–top, top–left,
+/// Box corner between wall `w` and wall `w + 1` (mod 4) \[m\]: bottom–right, right–top, top–left,
 /// left–bottom.
 pub fn corner(bounds: [f64; 4], w: usize) -> [f64; 2] {
     let [l, r, b, t] = bounds;

@@ -12,7 +12,7 @@ use crate::stress::{wrap_deg, Principal};
 /// Orientation measures of one cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Orientation {
-    /// Δθ in (−90°, 90°] [deg].
+    /// Δθ in (−90°, 90°] \[deg\].
     pub dtheta_deg: f64,
     /// τ [-].
     pub tau: f64,

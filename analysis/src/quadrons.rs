@@ -5,7 +5,7 @@
 //! (P⁻, ρ_p, P⁺, ρ_c), ρ_p the grain point and ρ_c the cell centroid. Its area, by the shoelace
 //! formula for a quadrilateral with diagonals P⁺ − P⁻ and ρ_c − ρ_p,
 //!
-//!   A_pc = ½ (P⁺ − P⁻) × (ρ_c − ρ_p)   [m²]
+//!   A_pc = ½ (P⁺ − P⁻) × (ρ_c − ρ_p)   \[m²\]
 //!
 //! (positive for an interior cell traced counter-clockwise). The quadrons tile the plane: the
 //! quadrons of one cell add up to the area of its contact polygon plus the triangles
@@ -51,22 +51,22 @@ pub enum CellCentroid {
 /// Quadron areas of a frame.
 #[derive(Clone, Debug, Default)]
 pub struct Quadrons {
-    /// Centroid ρ_c of each walk [m] (NaN for outer faces).
+    /// Centroid ρ_c of each walk \[m\] (NaN for outer faces).
     pub cx: Vec<f64>,
     pub cy: Vec<f64>,
     /// A_pc per walk position, aligned with [`Faces::he`]: position i of walk c is grain
-    /// `from[he[i]]` between the points of he[i−1] and he[i] (0 for wall visits, outer faces).
+    /// `from[he[i]]` between the points of he[i−1] and he\[i\] (0 for wall visits, outer faces).
     pub a_pc: Vec<f64>,
-    /// A_p = Σ_c A_pc per grain [m²] (0 for rattlers).
+    /// A_p = Σ_c A_pc per grain \[m²\] (0 for rattlers).
     pub a_p: Vec<f64>,
     /// Grain borders an outer face (its A_p is incomplete).
     pub touches_outer: Vec<bool>,
-    /// Σ over wall visits of wall cells of the triangle ½ (P⁺ − P⁻) × (ρ_c − P⁻) [m²]: the part
+    /// Σ over wall visits of wall cells of the triangle ½ (P⁺ − P⁻) × (ρ_c − P⁻) \[m²\]: the part
     /// of a wall cell that no grain's quadron covers (the wall's own "quadrons"). Σ_p A_p + this
     /// = the area tiled by all interior and wall cells and grains, the box area for a packing that
     /// fills its box (see `frame_analysis`).
     pub wall_area: f64,
-    /// Grain point ρ_p per grain [m].
+    /// Grain point ρ_p per grain \[m\].
     pub gx: Vec<f64>,
     pub gy: Vec<f64>,
 }

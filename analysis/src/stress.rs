@@ -50,7 +50,7 @@ pub enum CellWeight {
 pub struct ContactSums {
     /// M_p per grain [N·m].
     pub moments: Vec<Tensor>,
-    /// Net contact force on each grain [N].
+    /// Net contact force on each grain \[N\].
     pub fnet: Vec<[f64; 2]>,
     /// B = Σ_wall P ⊗ F_wall, F_wall = force by the grain on the wall [N·m].
     pub boundary: Tensor,
@@ -116,7 +116,7 @@ pub struct Principal {
     pub h: f64,
     /// σ1/σ2 [-].
     pub ratio: f64,
-    /// θs, angle of the major principal axis (σ1) from +x, in (−90°, 90°] [deg].
+    /// θs, angle of the major principal axis (σ1) from +x, in (−90°, 90°] \[deg\].
     pub theta_deg: f64,
 }
 
@@ -131,7 +131,7 @@ pub fn principal(s: [f64; 3]) -> Principal {
     Principal { s1, s2, p: c, h: r / c, ratio: s1 / s2, theta_deg: wrap_deg(theta.to_degrees()) }
 }
 
-/// Wrap an axial angle to (−90°, 90°] [deg].
+/// Wrap an axial angle to (−90°, 90°] \[deg\].
 ///
 /// `a % 180` is a libm `fmod` call (tens of ns, three per cell); for |a| < 180° — every angle
 /// this crate wraps except differences of two wrapped angles near ±180° — it returns `a`
@@ -199,7 +199,7 @@ impl ContactSums {
 }
 
 /// [`stress_identity`] of a recorded frame after rattler removal with `opts` — the entry point
-/// for end-to-end tests on recorded runs. Returns the identity and the box area [m²], so
+/// for end-to-end tests on recorded runs. Returns the identity and the box area \[m²\], so
 /// `boundary / box_area` is the mean stress implied by the walls.
 pub fn frame_identity(frame: &quadron::model::Frame, opts: crate::rattlers::RattlerOptions) -> crate::Result<(StressIdentity, f64)> {
     let v = FrameView::new(frame)?;

@@ -7,10 +7,10 @@
 //! physical values, which are all distinct. Here each analysis worker encodes its own frame's
 //! columns into compressed Parquet data pages ([`TablePages`], one page per column per frame),
 //! and the table thread only appends whole row groups of such pages to the file
-//! ([`crate::tables::ParquetSink::write_pages`]). The pages are written straight from the
+//! (`ParquetSink::write_pages` in [`crate::tables`]). The pages are written straight from the
 //! analysis columns ([`TableLayout::encode`]: format version 1 data pages of optional columns,
 //! as polars writes them, compressed by polars' codec, but for the constant columns, whose LZ4
-//! block is written directly: [`constant_page`]); building a DataFrame per frame and running it
+//! block is written directly: `constant_page`); building a DataFrame per frame and running it
 //! through polars' generic array encoder cost more than the encoding itself.
 //!
 //! **Encoding.** DELTA_BINARY_PACKED for the varying integer columns (`k`, `flags`, `id`,

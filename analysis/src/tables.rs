@@ -10,18 +10,18 @@
 //! [N/m], compression positive. Run-constant columns: `run` (file stem), `sides` (N), `friction`
 //! (μ), `seed`.
 //!
-//! **cells.parquet** — a row per interior cell per analysed frame: `frame`, `time` [s],
-//! `strain` ε [-], `k` (order), `area` (Σ_p A_pc, quadron area [m²]), `cx`, `cy` (centroid ρ_c
-//! [m]), `sxx`, `sxy`,
+//! **cells.parquet** — a row per interior cell per analysed frame: `frame`, `time` \[s\],
+//! `strain` ε [-], `k` (order), `area` (Σ_p A_pc, quadron area \[m²\]), `cx`, `cy` (centroid ρ_c
+//! \[m\]), `sxx`, `sxy`,
 //! `syy` (σ_c, Eq. 3 [N/m]), `s1` ≥ `s2` (principal [N/m]), `p` = (σ1+σ2)/2 [N/m],
-//! `h` = (σ1−σ2)/(σ1+σ2) [-], `ratio` = σ1/σ2 [-], `theta_s` (major principal axis [deg]),
-//! `alpha` (ellipse aspect ratio ≥ 1, NaN for k = 3), `theta_c` (ellipse major axis [deg]),
-//! `dtheta` = θc − θs in (−90°, 90°] [deg], `tau` [-],
+//! `h` = (σ1−σ2)/(σ1+σ2) [-], `ratio` = σ1/σ2 [-], `theta_s` (major principal axis \[deg\]),
+//! `alpha` (ellipse aspect ratio ≥ 1, NaN for k = 3), `theta_c` (ellipse major axis \[deg\]),
+//! `dtheta` = θc − θs in (−90°, 90°] \[deg\], `tau` [-],
 //! `tau_over_p` [m/N], `flags` (bit set: 1 non-simple, 2 repeated grain, 4 ellipse fallback,
 //! 8 no ellipse, 16 σ2 ≤ 0, 32 a grain's A_p lacks an outer-face quadron; see [`crate::cells`]).
 //!
 //! **frames.parquet** — a row per analysed frame: `frame`, `time`, `phase` (quadron.Phase),
-//! `strain`, `wall_left|right|bottom|top` [m], `pressure_left|right|bottom|top` [N/m] (as
+//! `strain`, `wall_left|right|bottom|top` \[m\], `pressure_left|right|bottom|top` [N/m] (as
 //! recorded in /walls), `grains`, `rattlers`, `rattler_fraction`, `contacts_gg`,
 //! `contacts_wall` (kept contacts), `z` = (2 E_gg + E_wall)/N_kept, `z_gg` = 2 E_gg/N_kept,
 //! `cells` (interior), `wall_cells`, `outer_faces`, `non_simple`, `n_k3` … `n_k11`, `n_k12plus`
@@ -30,10 +30,10 @@
 //! `components` (C of the grain graph), `euler_v`, `euler_e`, `euler_w`, `euler_c`, `euler_ok`,
 //! `identity_residual` (relative residual of the boundary identity), `mean_sxx|sxy|syy`
 //! (Σ_p A_p σ_p / area_total [N/m]), `boundary_sxx|sxy|syy` (Σ_wall P ⊗ F / box area [N/m]),
-//! `area_total` (Σ_p A_p + wall parts of wall cells [m²]), `box_area` [m²].
+//! `area_total` (Σ_p A_p + wall parts of wall cells \[m²\]), `box_area` \[m²\].
 //!
 //! **grains.parquet** — a row per grain per analysed frame: `frame`, `time`, `strain`, `id`,
-//! `rattler`, `contacts` (kept), `touches_outer`, `a_p` [m²], `sxx`, `sxy`, `syy` (σ_p [N/m],
+//! `rattler`, `contacts` (kept), `touches_outer`, `a_p` \[m²\], `sxx`, `sxy`, `syy` (σ_p [N/m],
 //! NaN for rattlers).
 //!
 //! **summary.json** — per run: see [`crate::summary`].

@@ -237,7 +237,7 @@ pub fn run_scaling(
     Ok(ScalingReport { grains: relaxed.len(), steps, rounds, relax_steps, relax_seconds, runs })
 }
 
-/// User + system CPU time of this process [s] from `/proc/self/stat` (fields 14 and 15, in
+/// User + system CPU time of this process \[s\] from `/proc/self/stat` (fields 14 and 15, in
 /// clock ticks of USER_HZ = 100 on Linux); `None` where unavailable.
 pub fn process_cpu_seconds() -> Option<f64> {
     let stat = std::fs::read_to_string("/proc/self/stat").ok()?;

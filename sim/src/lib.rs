@@ -2,7 +2,7 @@
 //! *Understanding the Discrete Element Method*, 2014) and the biaxial protocol that drives it.
 //!
 //! Engine: [`geometry`] (regular polygons and their exact overlap), [`contact`] (the force
-//! law), [`world`] (grains, walls, time step), [`bench`] (the reference workload).
+//! law), [`world`] (grains, walls, time step), [`mod@bench`] (the reference workload).
 
 pub mod bench;
 pub mod contact;

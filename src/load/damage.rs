@@ -21,11 +21,11 @@ pub struct Damage {
     pub kind: DamageKind,
     /// Byte offset of the damaged record in the file.
     pub offset: u64,
-    /// File size [bytes].
+    /// File size \[bytes\].
     pub file_len: u64,
-    /// Log time [ns] of the last message read intact before the damage (0 if none).
+    /// Log time \[ns\] of the last message read intact before the damage (0 if none).
     pub last_good_time_ns: u64,
-    /// Log-time range [ns] the damaged chunk covered, when its header was readable.
+    /// Log-time range \[ns\] the damaged chunk covered, when its header was readable.
     pub lost_time_ns: Option<(u64, u64)>,
     /// Whether reading resumed after the damage (a corrupt chunk is skipped; a truncation or
     /// broken framing ends the file).

@@ -19,12 +19,12 @@ pub struct ChannelInfo {
     /// `schema_version` of the channel's first message (quadron channels only).
     pub schema_version: Option<u32>,
     pub messages: u64,
-    /// Log-time range [s] (simulation time).
+    /// Log-time range \[s\] (simulation time).
     pub first_time: f64,
     pub last_time: f64,
     /// Encoded message bytes (uncompressed).
     pub bytes: u64,
-    /// Share of the compressed chunk bytes, attributed by uncompressed size [bytes].
+    /// Share of the compressed chunk bytes, attributed by uncompressed size \[bytes\].
     pub compressed_bytes: u64,
 }
 

@@ -26,7 +26,7 @@ pub enum Record {
     Contacts(Contacts),
     Walls(Walls),
     Stats(Stats),
-    /// `/scene` is handed out encoded (`foxglove.SceneUpdate`), with its log time [ns].
+    /// `/scene` is handed out encoded (`foxglove.SceneUpdate`), with its log time \[ns\].
     Scene { log_time: u64, data: Vec<u8> },
 }
 
@@ -133,7 +133,7 @@ impl RecordReader {
         &self.run
     }
 
-    /// File size [bytes].
+    /// File size \[bytes\].
     pub fn len(&self) -> u64 {
         self.map.len() as u64
     }

@@ -17,7 +17,7 @@ impl Frame {
         self.particles.frame
     }
 
-    /// Simulation time t [s].
+    /// Simulation time t \[s\].
     pub fn time(&self) -> f64 {
         self.particles.time
     }
@@ -33,7 +33,7 @@ impl Frame {
     }
 }
 
-/// Simulation time [s] to MCAP log time [ns]. Log time is always simulation time, never the
+/// Simulation time \[s\] to MCAP log time \[ns\]. Log time is always simulation time, never the
 /// wall clock. Negative or non-finite times map to 0.
 pub fn time_to_ns(t: f64) -> u64 {
     if t.is_finite() && t > 0.0 {

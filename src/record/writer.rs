@@ -163,7 +163,7 @@ impl RecordWriter {
         self.write_encoded(Topic::Stats, stats.time, stats)
     }
 
-    /// Write a `/scene` message at `time_s` [s], in a chunk of its own.
+    /// Write a `/scene` message at `time_s` \[s\], in a chunk of its own.
     pub fn write_scene(&mut self, time_s: f64, scene: &SceneUpdate) -> Result<()> {
         self.close_chunk()?;
         self.write_encoded(Topic::Scene, time_s, scene)?;

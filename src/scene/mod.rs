@@ -25,7 +25,7 @@ pub struct SceneStyle {
     pub max_outline_vertices: u32,
     /// Force bins: upper edges in units of the mean normal force (last bin open).
     pub force_bins: Vec<f64>,
-    /// Thickness of the force line of a mean force [m].
+    /// Thickness of the force line of a mean force \[m\].
     pub force_thickness: f64,
 }
 
@@ -55,7 +55,7 @@ pub fn color(r: f64, g: f64, b: f64, a: f64) -> fox::Color {
     fox::Color { r, g, b, a }
 }
 
-/// Timestamp of simulation time `t` [s].
+/// Timestamp of simulation time `t` \[s\].
 pub fn timestamp(t: f64) -> foxglove::messages::Timestamp {
     let ns = crate::model::time_to_ns(t);
     foxglove::messages::Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
@@ -71,7 +71,7 @@ pub fn entity(id: &str, t: f64) -> fox::SceneEntity {
     }
 }
 
-/// A line list (pairs of points) of one colour and thickness [m].
+/// A line list (pairs of points) of one colour and thickness \[m\].
 pub fn line_list(points: Vec<fox::Point3>, c: fox::Color, thickness: f64) -> fox::LinePrimitive {
     fox::LinePrimitive {
         r#type: fox::line_primitive::Type::LineList as i32,

@@ -16,7 +16,7 @@ use super::panel::{draw_series, finite_range, Series};
 use super::style::{self, colour, trim, FONT};
 use super::FigError;
 
-/// Figure width [px]: text sizes below are chosen for this width printed at 8.5 cm.
+/// Figure width \[px\]: text sizes below are chosen for this width printed at 8.5 cm.
 pub const WIDTH: u32 = 1000;
 const TICK: u32 = 34;
 const LABEL: u32 = 37;

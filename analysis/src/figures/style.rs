@@ -30,14 +30,14 @@ pub fn colour(i: usize) -> RGBColor {
 
 /// Font family.
 pub const FONT: &str = "sans-serif";
-/// Axis description, tick label, legend and title sizes [px].
+/// Axis description, tick label, legend and title sizes \[px\].
 pub const AXIS: u32 = 24;
 pub const TICK: u32 = 22;
 pub const LEGEND: u32 = 22;
 pub const TITLE: u32 = 24;
-/// Single-panel size [px].
+/// Single-panel size \[px\].
 pub const SINGLE: (u32, u32) = (640, 480);
-/// Line width [px].
+/// Line width \[px\].
 pub const LINE: u32 = 2;
 
 /// Size of a grid of `rows × cols` panels of `panel` px.

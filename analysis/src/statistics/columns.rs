@@ -109,7 +109,7 @@ pub struct FrameTable {
     pub run: Vec<u32>,
     pub frame: Vec<u64>,
     pub strain: Vec<f64>,
-    /// counts[bin][row], bins k = 3 … 11, 12+.
+    /// `counts[bin][row]`, bins k = 3 … 11, 12+.
     pub counts: Vec<Vec<u32>>,
 }
 

@@ -91,7 +91,7 @@ impl Acc {
     }
 }
 
-/// Mean of an axial angle θ [deg] (θ ≡ θ + 180°): θ̄ = ½ atan2(⟨sin 2θ⟩, ⟨cos 2θ⟩) in
+/// Mean of an axial angle θ \[deg\] (θ ≡ θ + 180°): θ̄ = ½ atan2(⟨sin 2θ⟩, ⟨cos 2θ⟩) in
 /// (−90°, 90°], and the nematic order R = |⟨e^{2iθ}⟩| ∈ [0, 1].
 #[derive(Clone, Copy, Debug, Default)]
 pub struct AxialAcc {
@@ -111,7 +111,7 @@ impl AxialAcc {
         self.c += t.cos();
         self.s += t.sin();
     }
-    /// Axial mean [deg].
+    /// Axial mean \[deg\].
     pub fn mean(&self) -> f64 {
         if self.n == 0 {
             return f64::NAN;

@@ -2,7 +2,7 @@
 //!
 //! Cells used: simple interior cells (flag bit 1 clear) of order 3 ≤ k ≤ k_max (default 8, the
 //! paper's limit). σ1/σ2 only where σ2 > 0; α, θc and Δθ only where the ellipse exists (k ≥ 4).
-//! θc is an axial angle [deg]: its mean is the doubled-angle mean ½ atan2⟨sin 2θ⟩⟨cos 2θ⟩
+//! θc is an axial angle \[deg\]: its mean is the doubled-angle mean ½ atan2⟨sin 2θ⟩⟨cos 2θ⟩
 //! with the order R = |⟨e^{2iθ}⟩| (see [`super::groups::AxialAcc`]).
 //!
 //! - [`vs_strain`]: means of σ1/σ2, α, θc per (N, μ, k) in strain bins of width Δε, pooled over
@@ -44,7 +44,7 @@ pub struct SteadyRow {
     pub alpha_sd: f64,
     pub h: f64,
     pub h_sd: f64,
-    /// Axial mean θc [deg] and order R over all cells of the group.
+    /// Axial mean θc \[deg\] and order R over all cells of the group.
     pub theta_c: f64,
     pub theta_c_order: f64,
     pub cells: u64,
@@ -61,7 +61,7 @@ pub struct AnglePdf {
     pub hist: Histogram,
 }
 
-/// 2D histogram of (Δθ [deg], τ/p [m/N]).
+/// 2D histogram of (Δθ \[deg\], τ/p [m/N]).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Heatmap {
     pub x_range: [f64; 2],

@@ -1,6 +1,6 @@
 //! The Weibull form of the scaled cell stress ratio (paper Eq. 4):
 //!
-//! P(ĥ) = (m/λ) (ĥ/λ)^{m−1} exp(−(ĥ/λ)^m),  shape m > 0, scale λ > 0, ĥ ≥ 0 [dimensionless].
+//! P(ĥ) = (m/λ) (ĥ/λ)^{m−1} exp(−(ĥ/λ)^m),  shape m > 0, scale λ > 0, ĥ ≥ 0 \[dimensionless\].
 //!
 //! Mean λ Γ(1 + 1/m). The maximum-likelihood estimate solves the profile equation for m,
 //!

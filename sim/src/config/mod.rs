@@ -45,9 +45,9 @@ pub struct GrainsConfig {
     pub sides: u32,
     /// Number of grains (the paper: ~2200–2750).
     pub count: u32,
-    /// Circum-radius of the small grains r_s [m] (2.5e-3).
+    /// Circum-radius of the small grains r_s \[m\] (2.5e-3).
     pub radius_small: f64,
-    /// Circum-radius of the large grains r_l [m] (5e-3).
+    /// Circum-radius of the large grains r_l \[m\] (5e-3).
     pub radius_large: f64,
     /// Number fraction of small grains [-] (0.8).
     pub fraction_small: f64,
@@ -75,9 +75,9 @@ pub struct MaterialConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DomainConfig {
-    /// Half width of the initial box [m].
+    /// Half width of the initial box \[m\].
     pub half_width: f64,
-    /// Height of the initial box [m] (the top wall starts here).
+    /// Height of the initial box \[m\] (the top wall starts here).
     pub height: f64,
 }
 
@@ -85,7 +85,7 @@ pub struct DomainConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeConfig {
-    /// Time step Δt [s] (Table I: 2e-6); must not exceed the engine's stability bound
+    /// Time step Δt \[s\] (Table I: 2e-6); must not exceed the engine's stability bound
     /// `stable_dt_bound(m_min, Y)`.
     pub dt: f64,
 }
@@ -101,7 +101,7 @@ pub struct DepositConfig {
     /// which applies from compression on) to stop grains bouncing off the growing pile;
     /// the paper does not give a value.
     pub damping: f64,
-    /// Deposition ends once the mean kinetic energy per grain E_k/N_g [J] is below this, but
+    /// Deposition ends once the mean kinetic energy per grain E_k/N_g \[J\] is below this, but
     /// not before the free-fall time √(2·height/g) of the domain has passed.
     pub kinetic_energy_per_grain: f64,
     /// Step cap of the deposition phase; hitting it is an error.
@@ -122,7 +122,7 @@ pub struct IsotropicConfig {
     /// practical default is 1e-3 (`paper`), which its runs reached after 3.0–3.9·10⁵ steps
     /// (0.6–0.8 s; `quick` reaches its 3e-3 after about 7·10⁴).
     pub fluctuation_tolerance: f64,
-    /// Length of the relaxation window [steps].
+    /// Length of the relaxation window \[steps\].
     pub fluctuation_window: u64,
     /// Step cap of the compression phase; hitting it is an error.
     pub compress_max_steps: u64,
@@ -158,7 +158,7 @@ pub struct ServoConfig {
     /// v_max during shear [m/s]: must exceed the side walls' outward speed
     /// ≈ v_y·w/(2h) plus dilatancy.
     pub shear_max_velocity: f64,
-    /// Integral time τ_i of the walls' pressure hold [s] (left, right and top walls during
+    /// Integral time τ_i of the walls' pressure hold \[s\] (left, right and top walls during
     /// compression and relaxation, the side walls during shear): the servo target T follows
     /// dT/dt = −(P − P0)/τ_i, removing the proportional servo's lag behind moving walls
     /// (see `quadron_sim::protocol::servo`).
@@ -171,9 +171,9 @@ pub struct ServoConfig {
 pub struct RecordingConfig {
     /// Strain between analysis frames during shear Δε [-] (1e-3: 160 frames to ε = 0.16).
     pub frame_strain_step: f64,
-    /// Simulation time between `/walls` + `/stats` samples [s].
+    /// Simulation time between `/walls` + `/stats` samples \[s\].
     pub stats_interval: f64,
-    /// Simulation time between `/scene` updates [s] (display rate).
+    /// Simulation time between `/scene` updates \[s\] (display rate).
     pub scene_interval: f64,
 }
 
@@ -188,7 +188,7 @@ impl SimConfig {
         toml::from_str(text)
     }
 
-    /// Mass of the lightest grain m_min = ρ·A(N, min(r_s, r_l)) [kg].
+    /// Mass of the lightest grain m_min = ρ·A(N, min(r_s, r_l)) \[kg\].
     pub fn min_mass(&self) -> f64 {
         let r = self.grains.radius_small.min(self.grains.radius_large);
         self.material.density * polygon_area(self.grains.sides, r)
@@ -199,13 +199,13 @@ impl SimConfig {
         ((1.0 - self.grains.fraction_small) * self.grains.count as f64).round() as u32
     }
 
-    /// Mean grain diameter d̄ = 2·(f·r_s + (1 − f)·r_l) [m].
+    /// Mean grain diameter d̄ = 2·(f·r_s + (1 − f)·r_l) \[m\].
     pub fn mean_diameter(&self) -> f64 {
         let g = &self.grains;
         2.0 * (g.fraction_small * g.radius_small + (1.0 - g.fraction_small) * g.radius_large)
     }
 
-    /// Inertial number of the shear I = ε̇·d̄·√(ρ/P0) for a packing of height `h0` [m]
+    /// Inertial number of the shear I = ε̇·d̄·√(ρ/P0) for a packing of height `h0` \[m\]
     /// (ε̇ = v_y/h0; 2D: ρ in kg/m², P0 in N/m, so √(ρ/P0) is in s/m). Quasi-static for
     /// I ≲ 1e-3.
     pub fn inertial_number(&self, h0: f64) -> f64 {

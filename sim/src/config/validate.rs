@@ -47,7 +47,7 @@ impl InvalidConfig {
     }
 }
 
-/// Area of a regular N-gon of circum-radius r: A = (N/2)·r²·sin(2π/N) [m²].
+/// Area of a regular N-gon of circum-radius r: A = (N/2)·r²·sin(2π/N) \[m²\].
 pub fn polygon_area(sides: u32, radius: f64) -> f64 {
     let n = sides as f64;
     0.5 * n * radius * radius * (2.0 * std::f64::consts::PI / n).sin()

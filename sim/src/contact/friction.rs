@@ -13,14 +13,14 @@
 /// Result of one Cundall–Strack update.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tangential {
-    /// F_T(t) [N] along t (force by i on j).
+    /// F_T(t) \[N\] along t (force by i on j).
     pub force: f64,
     /// True if the Coulomb cap |F_T| = μF_N was reached this step.
     pub sliding: bool,
 }
 
-/// One update: previous value `ft_prev` [N], stiffness `kt` [N/m], step `dt` [s], relative
-/// tangential velocity `vt` [m/s], friction μ, normal force `fn_` [N].
+/// One update: previous value `ft_prev` \[N\], stiffness `kt` [N/m], step `dt` \[s\], relative
+/// tangential velocity `vt` [m/s], friction μ, normal force `fn_` \[N\].
 #[inline]
 pub fn cundall_strack(ft_prev: f64, kt: f64, dt: f64, vt: f64, mu: f64, fn_: f64) -> Tangential {
     let trial = ft_prev - kt * dt * vt;

@@ -1,6 +1,6 @@
 //! Normal contact force (paper, Appendix; Matuttis & Chen 2014, ch. 7).
 //!
-//! * Elastic: F_el = Y·A/l, with the overlap area A [m²] and the characteristic length
+//! * Elastic: F_el = Y·A/l, with the overlap area A \[m²\] and the characteristic length
 //!   l = 4|r_A||r_B|/(|r_A| + |r_B|), r_A, r_B the vectors from the centres of mass to the force
 //!   point P (the centroid of the overlap).
 //! * Dissipative: F_diss = γ·√(m Y)·Ȧ/l with the reduced mass 1/m = 1/m_A + 1/m_B and the rate
@@ -11,7 +11,7 @@
 //! Walls: a wall is a body of infinite extent and mass, so |r_B| → ∞ gives l = 4|r_A|
 //! ([`wall_characteristic_length`]) and m = m_grain.
 
-/// l = 4|r_A||r_B|/(|r_A| + |r_B|) [m]; the harmonic-mean-like length of the contact.
+/// l = 4|r_A||r_B|/(|r_A| + |r_B|) \[m\]; the harmonic-mean-like length of the contact.
 #[inline]
 pub fn characteristic_length(ra: f64, rb: f64) -> f64 {
     let s = ra + rb;
@@ -22,13 +22,13 @@ pub fn characteristic_length(ra: f64, rb: f64) -> f64 {
     }
 }
 
-/// The limit |r_B| → ∞ of [`characteristic_length`]: l = 4|r_A| [m] for a grain on a wall.
+/// The limit |r_B| → ∞ of [`characteristic_length`]: l = 4|r_A| \[m\] for a grain on a wall.
 #[inline]
 pub fn wall_characteristic_length(ra: f64) -> f64 {
     4.0 * ra
 }
 
-/// The parts of the normal force [N].
+/// The parts of the normal force \[N\].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NormalForce {
     /// F_el = Y·A/l.
@@ -39,8 +39,8 @@ pub struct NormalForce {
     pub total: f64,
 }
 
-/// Normal force for Young's modulus `y` [N/m], damping γ, reduced mass `m_eff` [kg], overlap
-/// `area` A [m²], its rate `area_rate` Ȧ [m²/s] and characteristic length `l` [m].
+/// Normal force for Young's modulus `y` [N/m], damping γ, reduced mass `m_eff` \[kg\], overlap
+/// `area` A \[m²\], its rate `area_rate` Ȧ [m²/s] and characteristic length `l` \[m\].
 #[inline]
 pub fn normal_force(
     y: f64,

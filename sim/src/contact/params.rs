@@ -1,7 +1,7 @@
 //! Material parameters of the contact law, with Table I of the paper as the default.
 //!
 //! Units are those of a 2D DEM: a "Young's modulus" Y in N/m (force per unit length: the
-//! elastic force is Y·A/l with the overlap *area* A [m²] and a length l [m]), a 2D density
+//! elastic force is Y·A/l with the overlap *area* A \[m²\] and a length l \[m\]), a 2D density
 //! ρ in kg/m² (mass per unit area), stiffnesses in N/m.
 
 /// Default damping constant γ [-] of F_diss = γ√(m Y)·Ȧ/l.

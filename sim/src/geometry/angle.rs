@@ -7,7 +7,7 @@
 
 use std::f64::consts::PI;
 
-/// Safety margin [rad] added to angular windows computed with [`fast_atan2`]; the maximum
+/// Safety margin \[rad\] added to angular windows computed with [`fast_atan2`]; the maximum
 /// error of `fast_atan2` is below 1e-5 rad (tested).
 pub const SELECT_MARGIN: f64 = 1e-3;
 

@@ -247,16 +247,16 @@ pub fn clip_small(src: &SmallPoly, a: [f64; 2], b: [f64; 2], owner: u8, dst: &mu
 /// Area, force point and contact line of an overlap polygon.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Overlap {
-    /// Overlap area A [m²].
+    /// Overlap area A \[m²\].
     pub area: f64,
-    /// Centroid P of the overlap [m] (world coordinates once the caller added its origin).
+    /// Centroid P of the overlap \[m\] (world coordinates once the caller added its origin).
     pub centroid: [f64; 2],
     /// Unit tangent t (n = (t_y, −t_x) points from A into B); `None` when ∂A and ∂B do not
     /// cross (one polygon inside the other) or the chords cancel.
     pub tangent: Option<[f64; 2]>,
     /// Number of boundary intersection points found.
     pub points: usize,
-    /// Total chord length Σ|c_k| over the pieces of ∂A [m]: the contact width w, used for the
+    /// Total chord length Σ|c_k| over the pieces of ∂A \[m\]: the contact width w, used for the
     /// contact stiffness Y·w/l.
     pub width: f64,
 }

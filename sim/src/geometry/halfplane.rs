@@ -13,11 +13,11 @@ use std::f64::consts::PI;
 /// Overlap of a grain with a wall.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WallOverlap {
-    /// Overlap area A [m²].
+    /// Overlap area A \[m²\].
     pub area: f64,
-    /// Centroid P of the overlap [m], world coordinates.
+    /// Centroid P of the overlap \[m\], world coordinates.
     pub centroid: [f64; 2],
-    /// Contact width w = |q_out − q_in| [m] along the wall.
+    /// Contact width w = |q_out − q_in| \[m\] along the wall.
     pub width: f64,
 }
 

@@ -26,9 +26,9 @@
 //! O(chain_A · chain_B) instead of O(N_A · N_B).
 //!
 //! Two polygons of at most [`SMALL_POLYGON`] sides (always whole) take the same clipping on
-//! fixed, stack-sized buffers ([`small_overlap`]), where the skip of B's lines is one dot
+//! fixed, stack-sized buffers (`small_overlap`), where the skip of B's lines is one dot
 //! product with the edge normal and only the vertices of the lines kept are placed; its
-//! result is that of the general path ([`clip_overlap`]) to the bit.
+//! result is that of the general path (`clip_overlap`) to the bit.
 
 use super::angle::{coarse_atan2, SELECT_MARGIN};
 use super::clip::{
@@ -39,12 +39,12 @@ use super::shape::UnitPolygon;
 use super::topology::{chain_margin, edge_label, topology_margin, Topology};
 use std::f64::consts::PI;
 
-/// A placed regular polygon: centre c [m], circum-radius r [m], orientation (θ, cos θ, sin θ).
+/// A placed regular polygon: centre c \[m\], circum-radius r \[m\], orientation (θ, cos θ, sin θ).
 #[derive(Clone, Copy, Debug)]
 pub struct PolygonRef<'a> {
     pub c: [f64; 2],
     pub r: f64,
-    /// Orientation θ [rad] (any range) and its cosine and sine.
+    /// Orientation θ \[rad\] (any range) and its cosine and sine.
     pub theta: f64,
     pub cs: [f64; 2],
     pub unit: &'a UnitPolygon,

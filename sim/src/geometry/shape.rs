@@ -1,13 +1,13 @@
 //! Regular N-gons: vertices, exact area and moment of inertia.
 //!
-//! A grain is a regular polygon with N ≥ 3 sides, circum-radius r [m], centre of mass c and
-//! orientation θ [rad]; vertex k sits at c + r·(cos(θ + 2πk/N), sin(θ + 2πk/N)), k = 0..N−1,
+//! A grain is a regular polygon with N ≥ 3 sides, circum-radius r \[m\], centre of mass c and
+//! orientation θ \[rad\]; vertex k sits at c + r·(cos(θ + 2πk/N), sin(θ + 2πk/N)), k = 0..N−1,
 //! counter-clockwise. The unit table (cos 2πk/N, sin 2πk/N) is computed once per N; a world
 //! vertex is then a rotation by (cos θ, sin θ) — four multiplications, no trigonometry.
 
 use std::f64::consts::PI;
 
-/// Exact area of a regular N-gon of circum-radius r: A = (N/2)·r²·sin(2π/N) [m²].
+/// Exact area of a regular N-gon of circum-radius r: A = (N/2)·r²·sin(2π/N) \[m²\].
 pub fn polygon_area(sides: u32, radius: f64) -> f64 {
     let n = sides as f64;
     0.5 * n * radius * radius * (2.0 * PI / n).sin()
@@ -68,7 +68,7 @@ impl UnitPolygon {
         self.sides
     }
 
-    /// Angular pitch 2π/N of the vertices [rad].
+    /// Angular pitch 2π/N of the vertices \[rad\].
     pub fn pitch(&self) -> f64 {
         2.0 * PI / self.sides as f64
     }

@@ -187,7 +187,7 @@ pub fn overlap_from_topology(
 }
 
 /// δ of the module docs: a lower bound on the distance of every vertex of A from ∂B and of
-/// every vertex of B from ∂A [m]. For polygons of at most [`SMALL_POLYGON`] sides every
+/// every vertex of B from ∂A \[m\]. For polygons of at most [`SMALL_POLYGON`] sides every
 /// vertex is tested against every edge line; otherwise `local_margin`.
 pub fn topology_margin(a: &PolygonRef<'_>, b: &PolygonRef<'_>) -> f64 {
     let (na, nb) = (a.unit.dirs.len(), b.unit.dirs.len());

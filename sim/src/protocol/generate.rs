@@ -21,13 +21,13 @@ pub const LATTICE_GAP: f64 = 0.05;
 /// The placement lattice of the initial domain.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lattice {
-    /// Cell side c [m].
+    /// Cell side c \[m\].
     pub spacing: f64,
     /// Cells per row.
     pub cols: u64,
     /// Rows.
     pub rows: u64,
-    /// x of the left edge of the first column [m] (the lattice is centred in x).
+    /// x of the left edge of the first column \[m\] (the lattice is centred in x).
     pub x0: f64,
 }
 
@@ -51,7 +51,7 @@ impl Lattice {
         self.cols * self.rows
     }
 
-    /// Centre of cell `k` (row-major from the bottom-left) [m].
+    /// Centre of cell `k` (row-major from the bottom-left) \[m\].
     pub fn centre(&self, k: u64) -> (f64, f64) {
         let (row, col) = (k / self.cols, k % self.cols);
         (self.x0 + (col as f64 + 0.5) * self.spacing, (row as f64 + 0.5) * self.spacing)

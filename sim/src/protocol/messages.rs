@@ -10,12 +10,12 @@ use crate::world::World;
 /// The strain reference of the shear: ε = (h0 − h)/h0 with h = top − bottom, 0 before shear.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StrainRef {
-    /// Height h0 at the start of shear [m]; `None` before shear.
+    /// Height h0 at the start of shear \[m\]; `None` before shear.
     pub h0: Option<f64>,
 }
 
 impl StrainRef {
-    /// Current height h = top − bottom [m].
+    /// Current height h = top − bottom \[m\].
     pub fn height(world: &World) -> f64 {
         world.wall_position(Wall::Top) - world.wall_position(Wall::Bottom)
     }

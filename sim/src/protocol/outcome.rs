@@ -32,10 +32,10 @@ pub struct Summary {
     pub phase_steps: Vec<(Phase, u64)>,
     /// Analysis frames written.
     pub frames: u64,
-    /// Total steps and final simulation time [s].
+    /// Total steps and final simulation time \[s\].
     pub steps: u64,
     pub time: f64,
-    /// Height at the start of shear h0 [m] and the final strain ε [-].
+    /// Height at the start of shear h0 \[m\] and the final strain ε [-].
     pub h0: f64,
     pub strain: f64,
     /// Mean side-wall pressure (P_left + P_right)/2 over the shear's stats samples [N/m].

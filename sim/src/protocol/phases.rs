@@ -15,7 +15,7 @@ pub fn all_within(p: &[f64; 4], p0: f64, tol: f64) -> bool {
     p.iter().all(|&x| (x - p0).abs() <= tol * p0)
 }
 
-/// Earliest end of deposition: the free-fall time √(2·height/g) of the initial domain [s]
+/// Earliest end of deposition: the free-fall time √(2·height/g) of the initial domain \[s\]
 /// (before it the grains are still falling and the kinetic energy says nothing).
 pub fn deposit_min_time(cfg: &SimConfig) -> f64 {
     (2.0 * cfg.domain.height / cfg.deposit.gravity).sqrt()

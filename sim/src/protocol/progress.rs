@@ -11,14 +11,14 @@ pub struct Snapshot {
     pub phase: Phase,
     /// Total integration steps so far.
     pub step: u64,
-    /// Simulation time t [s].
+    /// Simulation time t \[s\].
     pub time: f64,
     /// Strain ε [-] (0 before shear) and its target ε_max.
     pub strain: f64,
     pub strain_max: f64,
     /// Wall pressures [N/m]: left, right, bottom, top.
     pub pressures: [f64; 4],
-    /// Kinetic energy [J].
+    /// Kinetic energy \[J\].
     pub kinetic_energy: f64,
     /// Analysis frames written so far.
     pub frames: u64,

@@ -53,7 +53,7 @@ pub const SIDES: &[&[Wall]] = &[&[Wall::Left, Wall::Right]];
 pub const ISOTROPIC: &[&[Wall]] = &[&[Wall::Left, Wall::Right], &[Wall::Top]];
 
 impl PressureHold {
-    /// Hold the walls of `groups` at P0 [N/m] with integral time τ_i [s] at the world's Δt;
+    /// Hold the walls of `groups` at P0 [N/m] with integral time τ_i \[s\] at the world's Δt;
     /// sets each of them to `Servo{P0}`.
     pub fn new(world: &mut World, groups: &[&'static [Wall]], p0: f64, integral_time: f64) -> PressureHold {
         for w in groups.iter().flat_map(|g| g.iter()) {

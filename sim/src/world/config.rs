@@ -5,8 +5,8 @@ use super::error::SimError;
 pub use crate::contact::MaterialParams;
 use std::f64::consts::PI;
 
-/// One grain to create: a regular polygon with `sides` ≥ 3, circum-radius `radius` [m], centre
-/// (`x`, `y`) [m], orientation `angle` [rad] (angle of vertex 0 from +x). Starts at rest.
+/// One grain to create: a regular polygon with `sides` ≥ 3, circum-radius `radius` \[m\], centre
+/// (`x`, `y`) \[m\], orientation `angle` \[rad\] (angle of vertex 0 from +x). Starts at rest.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GrainInit {
     pub sides: u32,
@@ -16,7 +16,7 @@ pub struct GrainInit {
     pub angle: f64,
 }
 
-/// Wall positions [m]: the box is left ≤ x ≤ right, bottom ≤ y ≤ top.
+/// Wall positions \[m\]: the box is left ≤ x ≤ right, bottom ≤ y ≤ top.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxWalls {
     pub left: f64,
@@ -41,7 +41,7 @@ pub enum WallControl {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorldConfig {
     pub params: MaterialParams,
-    /// Time step Δt [s]; must not exceed [`stable_dt_bound`].
+    /// Time step Δt \[s\]; must not exceed [`stable_dt_bound`].
     pub dt: f64,
     /// Magnitude of gravity g [m/s²] along −y (0 switches it off).
     pub gravity: f64,
@@ -98,7 +98,7 @@ impl Default for StabilityLimits {
     }
 }
 
-/// The time-step bound of Matuttis & Chen (2014): Δt ≤ 0.1·π·√(m_min/Y) [s], a twentieth of the
+/// The time-step bound of Matuttis & Chen (2014): Δt ≤ 0.1·π·√(m_min/Y) \[s\], a twentieth of the
 /// period of a spring of stiffness Y on the lightest grain.
 pub fn stable_dt_bound(min_mass: f64, youngs_modulus: f64) -> f64 {
     0.1 * PI * (min_mass / youngs_modulus).sqrt()

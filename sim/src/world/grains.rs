@@ -12,27 +12,27 @@ use crate::geometry::{polygon_area, polygon_inertia, PolygonRef, UnitPolygon};
 /// All grains of a world (index = grain id).
 #[derive(Clone, Debug, Default)]
 pub struct Grains {
-    /// (x, y, cos θ, sin θ): centre of mass [m] and orientation frame.
+    /// (x, y, cos θ, sin θ): centre of mass \[m\] and orientation frame.
     pub pos: Vec<[f64; 4]>,
-    /// Orientation θ [rad], wrapped to (−π, π].
+    /// Orientation θ \[rad\], wrapped to (−π, π].
     pub theta: Vec<f64>,
     /// (v_x, v_y, ω) [m/s, m/s, rad/s].
     pub vel: Vec<[f64; 3]>,
     /// (F_x/m, F_y/m, τ/I) at the current positions [m/s², m/s², rad/s²].
     pub acc: Vec<[f64; 3]>,
-    /// Circum-radius r [m].
+    /// Circum-radius r \[m\].
     pub radius: Vec<f64>,
     /// Number of sides N.
     pub sides: Vec<u32>,
     /// Index into [`Grains::shapes`].
     pub shape: Vec<u32>,
-    /// Mass m = ρ·A_grain [kg] and 1/m.
+    /// Mass m = ρ·A_grain \[kg\] and 1/m.
     pub mass: Vec<f64>,
     pub inv_mass: Vec<f64>,
     /// Moment of inertia I [kg m²] and 1/I.
     pub inertia: Vec<f64>,
     pub inv_inertia: Vec<f64>,
-    /// Grain area [m²].
+    /// Grain area \[m²\].
     pub area: Vec<f64>,
     /// Unit polygons, one per distinct N.
     pub shapes: Vec<UnitPolygon>,
@@ -88,17 +88,17 @@ impl Grains {
         self.pos.is_empty()
     }
 
-    /// Largest circum-radius [m].
+    /// Largest circum-radius \[m\].
     pub fn max_radius(&self) -> f64 {
         self.radius.iter().cloned().fold(0.0, f64::max)
     }
 
-    /// Smallest circum-radius [m].
+    /// Smallest circum-radius \[m\].
     pub fn min_radius(&self) -> f64 {
         self.radius.iter().cloned().fold(f64::INFINITY, f64::min)
     }
 
-    /// Kinetic energy Σ ½ m v² + ½ I ω² [J].
+    /// Kinetic energy Σ ½ m v² + ½ I ω² \[J\].
     pub fn kinetic_energy(&self) -> f64 {
         self.vel
             .iter()

@@ -175,7 +175,7 @@ impl World {
         Ok(w)
     }
 
-    /// Simulation time t [s].
+    /// Simulation time t \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -185,7 +185,7 @@ impl World {
         self.steps
     }
 
-    /// Time step Δt [s].
+    /// Time step Δt \[s\].
     pub fn dt(&self) -> f64 {
         self.dt
     }
@@ -246,12 +246,12 @@ impl World {
         self.limits = l;
     }
 
-    /// Wall position [m] (y of bottom/top, x of left/right).
+    /// Wall position \[m\] (y of bottom/top, x of left/right).
     pub fn wall_position(&self, w: Wall) -> f64 {
         self.walls.pos[walls::index(w)]
     }
 
-    /// Move a wall to a position [m] (e.g. to bring the lid down onto a deposited pile).
+    /// Move a wall to a position \[m\] (e.g. to bring the lid down onto a deposited pile).
     pub fn set_wall_position(&mut self, w: Wall, pos: f64) {
         self.walls.pos[walls::index(w)] = pos;
     }
@@ -261,7 +261,7 @@ impl World {
         self.walls.vel[walls::index(w)]
     }
 
-    /// Magnitude of the total normal force the grains exert on the wall [N].
+    /// Magnitude of the total normal force the grains exert on the wall \[N\].
     pub fn wall_force(&self, w: Wall) -> f64 {
         self.walls.force[walls::index(w)]
     }
@@ -276,7 +276,7 @@ impl World {
         self.grains.len()
     }
 
-    /// Mass of the lightest grain [kg].
+    /// Mass of the lightest grain \[kg\].
     pub fn min_mass(&self) -> f64 {
         self.grains
             .mass
@@ -285,12 +285,12 @@ impl World {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// Total mass [kg].
+    /// Total mass \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.grains.mass.iter().sum()
     }
 
-    /// Kinetic energy, translational + rotational [J].
+    /// Kinetic energy, translational + rotational \[J\].
     pub fn kinetic_energy(&self) -> f64 {
         self.grains.kinetic_energy()
     }

@@ -17,12 +17,12 @@ use crate::geometry::topology::Topology;
 pub struct PairSlot {
     pub i: u32,
     pub j: u32,
-    /// Cundall–Strack spring F_T(t−Δt) [N] along t (0 when not in contact).
+    /// Cundall–Strack spring F_T(t−Δt) \[N\] along t (0 when not in contact).
     pub ft: f64,
-    /// Overlap area at the previous step [m²]; 0 for a new contact, < 0 for "unknown" (the first
+    /// Overlap area at the previous step \[m²\]; 0 for a new contact, < 0 for "unknown" (the first
     /// evaluation after construction, which then uses Ȧ = 0).
     pub a_prev: f64,
-    /// Force point P [m], unit normal n (i → j), F_N [N], overlap area A [m²].
+    /// Force point P \[m\], unit normal n (i → j), F_N \[N\], overlap area A \[m²\].
     pub p: [f64; 2],
     pub n: [f64; 2],
     pub fnorm: f64,
@@ -33,12 +33,12 @@ pub struct PairSlot {
     pub active: bool,
     /// Certificate ([`super::pairs`]). For a pair apart: it is known to stay apart, with
     /// nothing to evaluate, while T_i + T_j < `clear_until`, T being the grains' path-length
-    /// bounds [`NeighborList::travel`] [m]. For a pair in contact: its `topology` holds while
-    /// j's placement seen from i has moved its points by less than `clear_until` [m] from
+    /// bounds [`NeighborList::travel`] \[m\]. For a pair in contact: its `topology` holds while
+    /// j's placement seen from i has moved its points by less than `clear_until` \[m\] from
     /// `anchor`. 0 (none) when none; reset at every rebuild.
     pub clear_until: f64,
     /// For a contact with a topology certificate: j's placement seen from i when it was
-    /// certified, R(−θ_i)(c_j − c_i) [m] and θ_j − θ_i [rad].
+    /// certified, R(−θ_i)(c_j − c_i) \[m\] and θ_j − θ_i \[rad\].
     pub anchor: [f64; 3],
     /// Where the chain selection of the next evaluation starts (the vertices found by the last
     /// one; a speed-up only, see [`crate::geometry::overlap::NearestHints`]).
@@ -65,11 +65,11 @@ pub struct NeighborList {
     pub adj: Vec<u32>,
     /// Positions at the last rebuild.
     pub ref_pos: Vec<[f64; 2]>,
-    /// Per grain, an upper bound T [m] on how far any point of the grain has moved since the
+    /// Per grain, an upper bound T \[m\] on how far any point of the grain has moved since the
     /// last rebuild (Σ over steps of (|v_x| + |v_y| + r|ω|)·Δt plus a rounding allowance; see
     /// the drift in [`super::step`]). Zero after a rebuild, with all pair certificates.
     pub travel: Vec<f64>,
-    /// Skin s [m].
+    /// Skin s \[m\].
     pub skin: f64,
     /// Number of rebuilds so far.
     pub rebuilds: u64,

@@ -18,7 +18,7 @@ pub const RELAX_STEP_FRACTION: f64 = 0.002;
 /// FIRE grows the step up to this multiple of the configured Δt (its stability is kept by the
 /// displacement cap; the usual FIRE choice is 10).
 pub const RELAX_MAX_DT_FACTOR: f64 = 2.0;
-/// Largest rotation per relaxation step [rad].
+/// Largest rotation per relaxation step \[rad\].
 pub const RELAX_MAX_ROTATION: f64 = 0.002;
 
 impl World {

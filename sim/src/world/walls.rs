@@ -47,12 +47,12 @@ pub fn normal(k: usize) -> ([f64; 2], f64) {
 /// Positions, velocities, controls and last forces of the four walls.
 #[derive(Clone, Debug)]
 pub struct WallState {
-    /// Position [m]: y for bottom/top, x for left/right.
+    /// Position \[m\]: y for bottom/top, x for left/right.
     pub pos: [f64; 4],
     /// Velocity [m/s] along the same axis.
     pub vel: [f64; 4],
     pub control: [WallControl; 4],
-    /// Total normal force of the grains on each wall in the last step [N].
+    /// Total normal force of the grains on each wall in the last step \[N\].
     pub force: [f64; 4],
     /// Total grain–wall contact stiffness Σ Y·w/l in the last step [N/m].
     pub stiffness: [f64; 4],
@@ -83,7 +83,7 @@ impl WallState {
         }
     }
 
-    /// Current length of wall k [m]: box width for bottom/top, height for left/right.
+    /// Current length of wall k \[m\]: box width for bottom/top, height for left/right.
     #[inline]
     pub fn length(&self, k: usize) -> f64 {
         match k {
@@ -148,7 +148,7 @@ pub struct WallSlot {
     pub stiffness: f64,
 }
 
-/// Force [N] and torque [N m] on a grain (frame `pos`, half-step velocity `vel` = (v_x, v_y, ω))
+/// Force \[N\] and torque [N m] on a grain (frame `pos`, half-step velocity `vel` = (v_x, v_y, ω))
 /// from wall k, updating its slot.
 #[allow(clippy::too_many_arguments)]
 #[inline]
@@ -213,7 +213,7 @@ pub fn wall_contact(
 /// [`wall_sums`]).
 pub const GRAIN_BLOCK: usize = 256;
 
-/// Total normal force Σ F_n [N], stiffness Σ Y·w/l [N/m] and contact count on each wall, from
+/// Total normal force Σ F_n \[N\], stiffness Σ Y·w/l [N/m] and contact count on each wall, from
 /// the wall slots after a gather, over the grains in contact with a wall (`touching`, ascending:
 /// the gather lists them). The sums run over blocks of [`GRAIN_BLOCK`] grains, each summed in
 /// grain order from 0 and added in block order: a fixed order, whatever the threads of the
