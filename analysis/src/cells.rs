@@ -41,7 +41,8 @@ pub const NON_SIMPLE: u16 = 1;
 pub const REPEATED_GRAIN: u16 = 2;
 /// Cell flag: the ellipse fit fell back to the second-moment ellipse (see [`crate::ellipse`]).
 pub const ELLIPSE_FALLBACK: u16 = 4;
-/// Cell flag: no ellipse could be fitted (k < 4 or degenerate points); α, θc are NaN.
+/// Cell flag: no ellipse could be fitted (k < 4 or degenerate points); α, θc are NaN (null in
+/// cells.parquet).
 pub const NO_ELLIPSE: u16 = 8;
 /// Cell flag: σ2 ≤ 0 (a principal stress is tensile or zero), σ1/σ2 not meaningful.
 pub const TENSILE: u16 = 16;

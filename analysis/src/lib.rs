@@ -38,6 +38,7 @@ pub mod orientation;
 pub mod frame_columns;
 pub mod frame_analysis;
 pub mod delta_packed;
+pub mod float_nulls;
 pub mod table_pages;
 pub mod tables;
 pub mod summary;

@@ -22,15 +22,18 @@
 //! reduces to a few bytes (polars' delta encoder costs a few ns a value even on a constant
 //! column). Both are standard Parquet encodings (polars and pyarrow read them).
 //!
+//! **Nulls.** A NaN in a Float32 column (an undefined value) is written as a null
+//! ([`float_nulls`]: definition levels, then only the defined values); a column without NaN
+//! gets the same bytes as before nulls.
+//!
 //! **Compression** ([`COMPRESSION`]): LZ4_RAW, the codec `cells analyze` always wrote, the
 //! fastest standard Parquet codec (compressing and reading). It shrinks the run-constant columns
-//! ~100× and the columns that hold runs of NaN (the ellipse and orientation columns, NaN for
-//! k = 3 cells and failed fits) about 2×. The columns of dense physical f32 values (positions,
-//! areas, stresses) are stored uncompressed: LZ4 gains nothing on them (on the 400-frame bench
-//! file it made them 0.4 % *larger*) and costed ~5 % of the CPU time; zstd (default level)
-//! shrank cells.parquet by 15 % for 1.6× the CPU time of the whole analysis. Parquet allows a
-//! codec per column chunk, and the files are standard Parquet (format version 1 pages) that
-//! polars and pyarrow read.
+//! ~100×. The Float32 columns are stored uncompressed: LZ4 gains nothing on dense physical
+//! values (on the 400-frame bench file it made them 0.4 % *larger*) and costed ~5 % of the CPU
+//! time; zstd (default level) shrank cells.parquet by 15 % for 1.6× the CPU time of the whole
+//! analysis. (Until session 10 the ellipse and orientation columns held NaN for k = 3 cells and
+//! were LZ4-compressed, at ~40 instructions a value.) Parquet allows a codec per column chunk,
+//! and the files are standard Parquet (format version 1 pages) that polars and pyarrow read.
 
 use polars::prelude::*;
 use polars_parquet::parquet::metadata::Descriptor;
@@ -43,7 +46,7 @@ use polars_parquet::write::{
     StatisticsOptions, Version, WriteOptions,
 };
 
-use crate::delta_packed;
+use crate::{delta_packed, float_nulls};
 
 /// Page compression of `cells.parquet` and `grains.parquet` (see the module docs).
 pub const COMPRESSION: CompressionOptions = CompressionOptions::Lz4Raw;
@@ -72,7 +75,8 @@ pub enum Values<'a> {
     DeltaU16(&'a [u16]),
     /// Flags: PLAIN (bit-packed).
     Bool(&'a [bool]),
-    /// Physical values, stored as Float32 (rounded from f64, as `as f32` does): PLAIN.
+    /// Physical values, stored as Float32 (rounded from f64, as `as f32` does): PLAIN, NaN as
+    /// null ([`float_nulls`]).
     F32(&'a [f64]),
 }
 
@@ -127,6 +131,13 @@ impl TableLayout {
 /// byte, without its generic array path).
 fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
     let mut buf = Vec::new();
+    if let Values::F32(v) = values {
+        if v.len() == rows {
+            // NaN → null: the levels are written with the values
+            float_nulls::encode(v, &mut buf);
+            return Ok(data_page(rows, Encoding::Plain, buf, t));
+        }
+    }
     write_def_levels(&mut buf, true, None, rows, Version::V1)?;
     let repeat = |buf: &mut Vec<u8>, bytes: &[u8]| {
         buf.reserve(rows * bytes.len());
@@ -165,14 +176,7 @@ fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
             // bit-packed, least significant bit first
             buf.extend(v.chunks(8).map(|c| c.iter().enumerate().fold(0u8, |b, (i, &x)| b | (x as u8) << i)));
         }
-        Values::F32(v) => {
-            check(v.len())?;
-            let start = buf.len();
-            buf.resize(start + 4 * rows, 0);
-            for (dst, &x) in buf[start..].chunks_exact_mut(4).zip(v) {
-                dst.copy_from_slice(&(x as f32).to_le_bytes());
-            }
-        }
+        Values::F32(v) => check(v.len())?, // (a length that fits is written above)
     }
     Ok(data_page(rows, Encoding::Plain, buf, t))
 }
@@ -326,8 +330,26 @@ mod tests {
         assert_eq!(col("k").u32().unwrap().iter().flatten().collect::<Vec<_>>(), k);
         assert_eq!(col("f").u32().unwrap().iter().flatten().collect::<Vec<_>>(), f.map(u32::from));
         assert_eq!(col("b").bool().unwrap().iter().flatten().collect::<Vec<_>>(), b);
-        let xs: Vec<u32> = col("x").f32().unwrap().iter().map(|v| v.unwrap().to_bits()).collect();
-        assert_eq!(xs, x.map(|v| (v as f32).to_bits()));
+        let xs: Vec<Option<u32>> = col("x").f32().unwrap().iter().map(|v| v.map(f32::to_bits)).collect();
+        assert_eq!(xs, x.map(|v| (!v.is_nan()).then(|| (v as f32).to_bits())), "NaN reads back as null, the rest as its f32 bits");
+    }
+
+    /// Through polars' own reader: nulls in place for sparse (RLE levels) and dense (bit-packed)
+    /// NaN, lengths around the group of 8 and past a one-byte run header.
+    #[test]
+    fn float_pages_with_nan_read_back_with_nulls_in_place() {
+        let schema = Schema::from_iter([Field::new("x".into(), DataType::Float32), Field::new("y".into(), DataType::Float32)]);
+        let layout = TableLayout::new(schema.clone(), &["x", "y"]).unwrap();
+        for rows in [1, 7, 8, 9, 17, 64, 65, 513, 5000] {
+            let sparse: Vec<f64> = (0..rows).map(|i| if i % 97 == 5 { f64::NAN } else { i as f64 * 0.37 - 5.0 }).collect();
+            let dense: Vec<f64> = (0..rows).map(|i| if i % 3 != 1 { f64::NAN } else { 1e-4 * i as f64 }).collect();
+            let df = round_trip(&schema, layout.encode(rows, &[Values::F32(&sparse), Values::F32(&dense)]).unwrap());
+            for (name, want) in [("x", &sparse), ("y", &dense)] {
+                let got: Vec<Option<u32>> = df.column(name).unwrap().f32().unwrap().iter().map(|v| v.map(f32::to_bits)).collect();
+                let want: Vec<Option<u32>> = want.iter().map(|v| (!v.is_nan()).then(|| (*v as f32).to_bits())).collect();
+                assert_eq!(got, want, "{name}, {rows} rows");
+            }
+        }
     }
 
     #[test]

@@ -1,8 +1,9 @@
 //! Step 10 — columns → Polars DataFrames → Parquet, and `summary.json`.
 //!
 //! Per-row physical values (cells and grains) are Float32 — the recorded positions and forces are
-//! f32 — while `time`, `strain` and all of frames.parquet are Float64. Compression lz4 (dense f32
-//! columns uncompressed), no column statistics (both for write speed); the cells and grains rows
+//! f32 — while `time`, `strain` and all of frames.parquet are Float64. An undefined Float32 value
+//! is **null** (NaN in the analysis: e.g. no ellipse for a k = 3 cell or a failed fit, no stress
+//! for a rattler), so polars' and pyarrow's aggregates skip it; pandas reads it as NaN. Compression lz4 (Float32 columns uncompressed), no column statistics (both for write speed); the cells and grains rows
 //! of each frame are encoded into Parquet pages on the worker that analysed it
 //! ([`crate::table_pages`]: encodings and codecs explained there). Three tables, one row group per flushed batch, shared by all runs of one `cells analyze`
 //! call (each run flushes whole batches under a lock; rows of different runs may interleave by
@@ -15,7 +16,7 @@
 //! \[m\]), `sxx`, `sxy`,
 //! `syy` (σ_c, Eq. 3 [N/m]), `s1` ≥ `s2` (principal [N/m]), `p` = (σ1+σ2)/2 [N/m],
 //! `h` = (σ1−σ2)/(σ1+σ2) [-], `ratio` = σ1/σ2 [-], `theta_s` (major principal axis \[deg\]),
-//! `alpha` (ellipse aspect ratio ≥ 1, NaN for k = 3), `theta_c` (ellipse major axis \[deg\]),
+//! `alpha` (ellipse aspect ratio ≥ 1, null for k = 3), `theta_c` (ellipse major axis \[deg\]),
 //! `dtheta` = θc − θs in (−90°, 90°] \[deg\], `tau` [-],
 //! `tau_over_p` [m/N], `flags` (bit set: 1 non-simple, 2 repeated grain, 4 ellipse fallback,
 //! 8 no ellipse, 16 σ2 ≤ 0, 32 a grain's A_p lacks an outer-face quadron; see [`crate::cells`]).
@@ -34,7 +35,7 @@
 //!
 //! **grains.parquet** — a row per grain per analysed frame: `frame`, `time`, `strain`, `id`,
 //! `rattler`, `contacts` (kept), `touches_outer`, `a_p` \[m²\], `sxx`, `sxy`, `syy` (σ_p [N/m],
-//! NaN for rattlers).
+//! null for rattlers).
 //!
 //! **summary.json** — per run: see [`crate::summary`].
 
@@ -107,11 +108,21 @@ const CELL_F32: [(&str, fn(&CellColumns) -> &Vec<f64>); 17] = [
     ("tau_over_p", |c| &c.tau_over_p),
 ];
 
-/// Columns of dense physical values, stored uncompressed (see [`crate::table_pages`]); the
-/// other f32 columns (alpha, theta_c, dtheta, tau, tau_over_p) are NaN where a cell has no
-/// ellipse and compress well.
-const CELL_RAW: [&str; 12] = ["area", "cx", "cy", "sxx", "sxy", "syy", "s1", "s2", "p", "h", "ratio", "theta_s"];
-const GRAIN_RAW: [&str; 4] = ["a_p", "sxx", "sxy", "syy"];
+/// The Float32 columns, stored uncompressed (see [`crate::table_pages`]): physical values,
+/// with the undefined ones as nulls.
+const CELL_RAW: [&str; CELL_F32.len()] = names(&CELL_F32);
+const GRAIN_RAW: [&str; GRAIN_F32.len()] = names(&GRAIN_F32);
+
+/// The names of a table's Float32 columns.
+const fn names<C, const N: usize>(cols: &[(&'static str, C); N]) -> [&'static str; N] {
+    let mut out = [""; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = cols[i].0;
+        i += 1;
+    }
+    out
+}
 
 /// Float32 grain columns, in table order.
 const GRAIN_F32: [(&str, fn(&GrainColumns) -> &Vec<f64>); 4] =

@@ -70,6 +70,19 @@ fn analyze_writes_all_tables_and_summary() {
     for col in ["run", "sides", "friction", "seed", "frame", "time", "strain", "k", "area", "sxx", "sxy", "syy", "s1", "s2", "p", "h", "alpha", "theta_c", "theta_s", "dtheta", "tau", "flags"] {
         assert!(cells.column(col).is_ok(), "cells.parquet lacks {col}");
     }
+    // undefined values are nulls, not NaN: every k = 3 cell has no ellipse, and polars'
+    // aggregates skip the nulls
+    let col = |name: &str| cells.column(name).unwrap().as_materialized_series().clone();
+    let (k, alpha, dtheta) = (col("k"), col("alpha"), col("dtheta"));
+    let (k, alpha, dtheta) = (k.u32().unwrap(), alpha.f32().unwrap(), dtheta.f32().unwrap());
+    assert!(k.iter().any(|k| k == Some(3)) && k.iter().any(|k| k > Some(3)), "both kinds of cell in the fixture");
+    for ((k, a), d) in k.iter().zip(alpha.iter()).zip(dtheta.iter()) {
+        assert!(a.is_none_or(|a| a >= 1.0) && d.is_none_or(|d| !d.is_nan()), "α = {a:?}, Δθ = {d:?}");
+        if k == Some(3) {
+            assert!(a.is_none() && d.is_none(), "a k = 3 cell has α = {a:?}, Δθ = {d:?}");
+        }
+    }
+    assert!(alpha.null_count() > 0 && alpha.mean().is_some_and(|m| m >= 1.0), "mean α over the fitted cells");
     let grains = read(out.join("grains.parquet"));
     assert_eq!(grains.height(), fr.iter().map(|f| f.grain_count()).sum::<usize>() + fr[..4].iter().map(|f| f.grain_count()).sum::<usize>());
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
