@@ -26,9 +26,22 @@
 //! at a 3e-3 pressure fluctuation.
 //!
 //! # `tiny` — tests
-//! 80 grains in a 0.08 m × 0.13 m domain (h0 ≈ 0.032 m), Y = 5e7 N/m, Δt = 6e-6 s,
-//! v_y = 10 mm/s (ε̇ ≈ 0.31 s⁻¹, I ≈ 7e-4), relaxation to a 1e-2 fluctuation. Finishes in
-//! seconds; it is a smoke-and-determinism workload, not a physics result.
+//! 80 grains in a 0.05 m × 0.30 m domain (h0 ≈ 0.054 m, about 8 grains wide and 9 high),
+//! Y = 1e8 N/m and Δt = 4e-6 s as in `quick` (Y/P0 = 5e3), v_y = 20 mm/s (ε̇ ≈ 0.37 s⁻¹,
+//! I ≈ 8.4e-4), relaxation to a 1e-2 fluctuation. Finishes in seconds (≈ 2 s, 210 000 steps);
+//! it is a smoke-and-determinism workload, not a physics result.
+//!
+//! Until session 10 it was 80 grains in a 0.08 m × 0.13 m domain (h0 ≈ 0.032 m, about 13 grains
+//! wide and 5 high) with Y = 5e7 N/m (Y/P0 = 2.5e3), Δt = 6e-6 s and v_y = 10 mm/s. At μ ≥ 1
+//! that short, wide pile locked: the top wall's pressure rose to 7–11 × P0 (2.3e5 N/m at
+//! ε = 4.6 % in one run) and an overlap grew with the strain past the 5 % stability limit. Of
+//! 100 `sim campaign --preset tiny` runs (60 over N = 5, 6, 13, 64 and the five μ; 40 of
+//! N = 5, 6 at μ = 1 and 10) 11 stopped so, all at N = 5, 6 and μ ≥ 1, one of the demo's
+//! (`QUADRON_DEMO_PRESET=tiny`) among them. Each change alone left failures: Y = 1e8 with
+//! Δt = 4e-6 s (2 of the 60), P0 = 5e3 (1 of the 60), the taller domain (1 of the 40). The
+//! taller domain with Y = 1e8 and Δt = 4e-6 s (P0 kept; v_y doubled, which keeps a run near
+//! 2 s) finished 90 of 90 runs of N = 5, 6, 13, 64 and 128 over the five μ. Triangles (N = 3)
+//! at μ = 10 lock in `tiny` still, as they did before.
 //!
 //! # Protocol choices common to all presets (not given by the paper)
 //! * γ = 0.3 and k_T = Y/6: the engine's defaults (`crate::contact::params`).
@@ -194,9 +207,9 @@ fn tiny() -> SimConfig {
     SimConfig {
         seed: 1,
         grains: grains(80),
-        material: material(5e7),
-        domain: DomainConfig { half_width: 0.04, height: 0.13 },
-        time: TimeConfig { dt: 6e-6 },
+        material: material(1e8),
+        domain: DomainConfig { half_width: 0.025, height: 0.3 },
+        time: TimeConfig { dt: 4e-6 },
         deposit: DepositConfig {
             gravity: 9.81,
             damping: DEPOSIT_DAMPING,
@@ -211,7 +224,7 @@ fn tiny() -> SimConfig {
             compress_max_steps: 300_000,
             relax_max_steps: 300_000,
         },
-        shear: ShearConfig { top_velocity: 0.01, strain_max: 0.16, max_steps: 300_000 },
+        shear: ShearConfig { top_velocity: 0.02, strain_max: 0.16, max_steps: 300_000 },
         servo: ServoConfig { relaxation: SERVO_RELAXATION, compress_max_velocity: 0.02, shear_max_velocity: 0.3, integral_time: 0.005 },
         recording: RecordingConfig {
             frame_strain_step: 1e-3,
