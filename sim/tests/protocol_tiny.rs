@@ -124,9 +124,13 @@ fn interrupt_finishes_the_file() {
 
 #[test]
 fn instability_is_diagnosed_and_the_file_keeps_what_was_recorded() {
-    // g = 1000 m/s² makes the grains fall through many radii per step: an energy blow-up.
+    // soft grains (Y = 1e6 N/m) under g = 1000 m/s²: the pile's weight, ρ·g·h ≈ 1e5 N/m at
+    // the floor, presses the overlaps past the 5 % limit while it deposits. (g = 1000 alone
+    // blew up the `tiny` preset of before session 10, Y = 5e7 at Δt = 6e-6 s, but not today's.)
     let mut cfg = Preset::Tiny.config();
     cfg.deposit.gravity = 1000.0;
+    cfg.material.youngs_modulus = 1e6;
+    cfg.material.tangential_stiffness = 1e6 / 6.0;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("unstable.mcap");
     let err = record(&cfg, &path, false).unwrap_err();

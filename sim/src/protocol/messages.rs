@@ -195,7 +195,8 @@ mod tests {
         assert_eq!(f.walls.schema_version, quadron::SCHEMA_VERSION);
         assert_eq!(f.particles.phase, Phase::Deposit as i32);
         assert_eq!(f.grain_count(), cfg.grains.count as usize);
-        assert_eq!((f.walls.left, f.walls.right, f.walls.top), (-0.04, 0.04, 0.13));
+        let d = &cfg.domain;
+        assert_eq!((f.walls.left, f.walls.right, f.walls.top), (-d.half_width, d.half_width, d.height), "the initial domain");
         let w = walls_message(&world, Phase::Relax, -1, 0.0);
         assert_eq!(w.frame, -1);
         let s = stats_message(&world, Phase::Relax, 0.0);
