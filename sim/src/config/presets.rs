@@ -23,7 +23,9 @@
 //! grows as Y^-1/2 (hexagons 6.7e-6 s, triangles 4.8e-6 s at Y = 1e8), and Y/P0 = 5e3 still
 //! keeps mean overlaps at a few 1e-4 of a grain area. Shear: ε̇ ≈ 0.43 s⁻¹,
 //! I ≈ 0.43 × 6 mm × 0.376 s/m ≈ 1.0e-3 — quasi-static, at its upper edge. Relaxation stops
-//! at a 3e-3 pressure fluctuation.
+//! at a 3e-3 pressure fluctuation. Its pile (≈ 27 grains wide, 19 high) does not lock at high
+//! friction as the old `tiny` did (below): 20 of 20 `sim campaign --preset quick` runs at μ = 1
+//! and 10 (N = 5, 6, 13, 64) finished in session 10.
 //!
 //! # `tiny` — tests
 //! 80 grains in a 0.05 m × 0.30 m domain (h0 ≈ 0.054 m, about 8 grains wide and 9 high),
