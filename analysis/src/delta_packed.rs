@@ -12,8 +12,8 @@
 /// Values per block; one miniblock per block.
 const BLOCK: usize = 256;
 
-/// Unsigned LEB128 (the block header fields).
-fn uleb128(out: &mut Vec<u8>, mut v: u64) {
+/// Unsigned LEB128 (the block header fields; also the run headers of [`crate::float_nulls`]).
+pub(crate) fn uleb128(out: &mut Vec<u8>, mut v: u64) {
     loop {
         let byte = (v as u8) & 0x7f;
         v >>= 7;

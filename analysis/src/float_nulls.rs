@@ -24,31 +24,31 @@
 //! Before session 10 these values were written as NaN and the NaN-heavy columns LZ4-compressed
 //! (≈ 40 instructions a value); see `BENCHMARKS.md` for the cost and sizes of both.
 
+use crate::delta_packed::uleb128;
+
 /// A column with fewer than one NaN in `SPARSE` values gets RLE levels.
 pub const SPARSE: usize = 16;
 
 /// Append the page body of the values `v` (NaN → null) to `out`.
 pub fn encode(v: &[f64], out: &mut Vec<u8>) {
     let undefined: usize = v.iter().map(|x| x.is_nan() as usize).sum();
-    // the levels' length, filled in by `sparse` or `dense` once the levels are written
+    let len_at = out.len();
     out.extend_from_slice(&[0; 4]);
-    if undefined * SPARSE < v.len() {
-        sparse(v, out);
+    let sparse = undefined * SPARSE < v.len();
+    let stretches = if sparse { rle_levels(v, undefined, out) } else { bit_packed_levels(v, out) };
+    let levels = (out.len() - len_at - 4) as u32;
+    out[len_at..len_at + 4].copy_from_slice(&levels.to_le_bytes());
+    if sparse {
+        out.reserve(4 * (v.len() - undefined));
+        for (a, b) in stretches {
+            put_values(out, &v[a..b]);
+        }
     } else {
-        dense(v, out);
+        compact_values(v, out);
     }
 }
 
-/// The bytes of `x` as a ULEB128.
-fn uleb128(out: &mut Vec<u8>, mut x: u64) {
-    while x >= 0x80 {
-        out.push((x & 0x7f) as u8 | 0x80);
-        x >>= 7;
-    }
-    out.push(x as u8);
-}
-
-/// The defined values of `v` as f32, appended to `out` (no NaN in `v`).
+/// The values of `v` as f32, appended to `out` (no NaN in `v`).
 fn put_values(out: &mut Vec<u8>, v: &[f64]) {
     let start = out.len();
     out.resize(start + 4 * v.len(), 0);
@@ -57,29 +57,29 @@ fn put_values(out: &mut Vec<u8>, v: &[f64]) {
     }
 }
 
-/// RLE levels, one run per stretch, then the defined values stretch by stretch. `out` ends with
-/// the 4-byte length placeholder.
-fn sparse(v: &[f64], out: &mut Vec<u8>) {
-    let len_at = out.len() - 4;
-    // the NaN positions: blocks of 64 values are tested whole (an OR over the block, no early
-    // exit, so that it vectorises) and only a block with a NaN is searched
-    let mut undefined = Vec::new();
-    for (b, block) in v.chunks(64).enumerate() {
-        if block.iter().fold(false, |any, x| any | x.is_nan()) {
-            undefined.extend(block.iter().enumerate().filter(|(_, x)| x.is_nan()).map(|(i, _)| 64 * b + i));
-        }
-    }
+/// RLE levels, one run per stretch of defined or undefined values (`undefined` NaN in all);
+/// returns the stretches of defined values, [start, end).
+fn rle_levels(v: &[f64], undefined: usize, out: &mut Vec<u8>) -> Vec<(usize, usize)> {
     let run = |out: &mut Vec<u8>, len: usize, defined: bool| {
         uleb128(out, (len as u64) << 1);
         out.push(defined as u8);
     };
-    // the stretches of defined values, [start, end), between the runs of NaN
-    let mut defined = Vec::with_capacity(undefined.len() + 1);
+    // the NaN positions: blocks of 64 values are tested whole (an OR over the block, no early
+    // exit, so that it vectorises) and only a block with a NaN is searched
+    let mut nan_at = Vec::with_capacity(undefined);
+    if undefined > 0 {
+        for (b, block) in v.chunks(64).enumerate() {
+            if block.iter().fold(false, |any, x| any | x.is_nan()) {
+                nan_at.extend(block.iter().enumerate().filter(|(_, x)| x.is_nan()).map(|(i, _)| 64 * b + i));
+            }
+        }
+    }
+    let mut defined = Vec::with_capacity(undefined + 1);
     let (mut start, mut k) = (0, 0);
-    while k < undefined.len() {
-        let first = undefined[k];
+    while k < nan_at.len() {
+        let first = nan_at[k];
         let mut last = first;
-        while k + 1 < undefined.len() && undefined[k + 1] == last + 1 {
+        while k + 1 < nan_at.len() && nan_at[k + 1] == last + 1 {
             k += 1;
             last += 1;
         }
@@ -95,30 +95,26 @@ fn sparse(v: &[f64], out: &mut Vec<u8>) {
         run(out, v.len() - start, true);
         defined.push((start, v.len()));
     }
-    let levels = (out.len() - len_at - 4) as u32;
-    out[len_at..len_at + 4].copy_from_slice(&levels.to_le_bytes());
-    out.reserve(4 * (v.len() - undefined.len()));
-    for &(a, b) in &defined {
-        put_values(out, &v[a..b]);
-    }
+    defined
 }
 
-/// One bit-packed run of levels, then the defined values compacted. `out` ends with the 4-byte
-/// length placeholder.
-fn dense(v: &[f64], out: &mut Vec<u8>) {
-    let len_at = out.len() - 4;
-    let groups = v.len().div_ceil(8);
-    uleb128(out, (groups as u64) << 1 | 1);
+/// One bit-packed run of ⌈n/8⌉ groups of levels (no stretches: the values are compacted by
+/// [`compact_values`]).
+fn bit_packed_levels(v: &[f64], out: &mut Vec<u8>) -> Vec<(usize, usize)> {
+    uleb128(out, (v.len().div_ceil(8) as u64) << 1 | 1);
     let bits = |c: &[f64]| c.iter().enumerate().fold(0u8, |b, (i, x)| b | (!x.is_nan() as u8) << i);
     let mut chunks = v.chunks_exact(8);
     out.extend((&mut chunks).map(|c| bits(c)));
     if !chunks.remainder().is_empty() {
         out.push(bits(chunks.remainder()));
     }
-    let levels = (out.len() - len_at - 4) as u32;
-    out[len_at..len_at + 4].copy_from_slice(&levels.to_le_bytes());
-    // each value is stored at the write position, which moves on only past a defined one (one
-    // value of slack at the end)
+    Vec::new()
+}
+
+/// The defined values of `v`, compacted: each value is stored at the write position, which
+/// moves on only past a defined one (no branch on the NaN pattern; one value of slack at the
+/// end).
+fn compact_values(v: &[f64], out: &mut Vec<u8>) {
     let start = out.len();
     out.resize(start + 4 * (v.len() + 1), 0);
     let mut w = start;

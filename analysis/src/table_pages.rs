@@ -39,7 +39,7 @@ use polars::prelude::*;
 use polars_parquet::parquet::metadata::Descriptor;
 use polars_parquet::parquet::compression::Compression;
 use polars_parquet::parquet::page::{CompressedDataPage, DataPage, DataPageHeader, DataPageHeaderV1};
-use polars_parquet::parquet::schema::types::PrimitiveType;
+use polars_parquet::parquet::schema::types::{PhysicalType, PrimitiveType};
 use polars_parquet::parquet::CowBuffer;
 use polars_parquet::write::{
     array_to_columns, compress, to_parquet_schema, write_def_levels, CompressedPage, CompressionOptions, Encoding, Page, ParquetType,
@@ -91,8 +91,9 @@ pub struct TableLayout {
 }
 
 impl TableLayout {
-    /// The layout of `schema`; the columns named in `raw` are stored uncompressed.
-    pub fn new(schema: Schema, raw: &[&str]) -> PolarsResult<TableLayout> {
+    /// The layout of `schema`: Float32 columns uncompressed, the others [`COMPRESSION`] (see the
+    /// module docs).
+    pub fn new(schema: Schema) -> PolarsResult<TableLayout> {
         let parquet = to_parquet_schema(&schema.to_arrow(CompatLevel::newest()))?;
         let mut types = Vec::with_capacity(schema.len());
         let mut codecs = Vec::with_capacity(schema.len());
@@ -100,7 +101,7 @@ impl TableLayout {
             let ParquetType::PrimitiveType(t) = field else {
                 polars_bail!(ComputeError: "frame table: nested column {}", field.get_field_info().name);
             };
-            codecs.push(if raw.contains(&t.field_info.name.as_str()) { CompressionOptions::Uncompressed } else { COMPRESSION });
+            codecs.push(if t.physical_type == PhysicalType::Float { CompressionOptions::Uncompressed } else { COMPRESSION });
             types.push(t.clone());
         }
         Ok(TableLayout { schema: SchemaRef::new(schema), types, codecs })
@@ -130,26 +131,25 @@ impl TableLayout {
 /// PLAIN pages, and DELTA_BINARY_PACKED ones through [`delta_packed`] (polars' encoder, byte for
 /// byte, without its generic array path).
 fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
+    let check = |len: usize| {
+        if len == rows {
+            Ok(())
+        } else {
+            Err(PolarsError::ComputeError(format!("frame table: column {} has {len} values for {rows} rows", t.field_info.name).into()))
+        }
+    };
     let mut buf = Vec::new();
     if let Values::F32(v) = values {
-        if v.len() == rows {
-            // NaN → null: the levels are written with the values
-            float_nulls::encode(v, &mut buf);
-            return Ok(data_page(rows, Encoding::Plain, buf, t));
-        }
+        check(v.len())?;
+        // NaN → null: the definition levels are written with the values
+        float_nulls::encode(v, &mut buf);
+        return Ok(data_page(rows, Encoding::Plain, buf, t));
     }
     write_def_levels(&mut buf, true, None, rows, Version::V1)?;
     let repeat = |buf: &mut Vec<u8>, bytes: &[u8]| {
         buf.reserve(rows * bytes.len());
         for _ in 0..rows {
             buf.extend_from_slice(bytes);
-        }
-    };
-    let check = |len: usize| {
-        if len == rows {
-            Ok(())
-        } else {
-            Err(PolarsError::ComputeError(format!("frame table: column {} has {len} values for {rows} rows", t.field_info.name).into()))
         }
     };
     match values {
@@ -176,7 +176,7 @@ fn page(rows: usize, values: Values, t: &PrimitiveType) -> PolarsResult<Page> {
             // bit-packed, least significant bit first
             buf.extend(v.chunks(8).map(|c| c.iter().enumerate().fold(0u8, |b, (i, &x)| b | (x as u8) << i)));
         }
-        Values::F32(v) => check(v.len())?, // (a length that fits is written above)
+        Values::F32(_) => {} // written above, with its own definition levels
     }
     Ok(data_page(rows, Encoding::Plain, buf, t))
 }
@@ -318,7 +318,7 @@ mod tests {
             Field::new("b".into(), DataType::Boolean),
             Field::new("x".into(), DataType::Float32),
         ]);
-        let layout = TableLayout::new(schema.clone(), &["x"]).unwrap();
+        let layout = TableLayout::new(schema.clone()).unwrap();
         let (k, f, b, x) = ([3u32, 4, 5, 300, 7, 3, 3, 9, 12], [0u16, 4, 4, 32, 0, 0, 1, 0, 8], [true, false, true, true, false, false, false, true, true], [0.1f64, -2.5, f64::NAN, 1e-30, 3.0, -0.0, 7.25, 1e38, 0.3]);
         let cols = [Values::Str("run-a"), Values::U32(64), Values::F64(0.125), Values::Delta(&k), Values::DeltaU16(&f), Values::Bool(&b), Values::F32(&x)];
         let df = round_trip(&schema, layout.encode(9, &cols).unwrap());
@@ -339,7 +339,7 @@ mod tests {
     #[test]
     fn float_pages_with_nan_read_back_with_nulls_in_place() {
         let schema = Schema::from_iter([Field::new("x".into(), DataType::Float32), Field::new("y".into(), DataType::Float32)]);
-        let layout = TableLayout::new(schema.clone(), &["x", "y"]).unwrap();
+        let layout = TableLayout::new(schema.clone()).unwrap();
         for rows in [1, 7, 8, 9, 17, 64, 65, 513, 5000] {
             let sparse: Vec<f64> = (0..rows).map(|i| if i % 97 == 5 { f64::NAN } else { i as f64 * 0.37 - 5.0 }).collect();
             let dense: Vec<f64> = (0..rows).map(|i| if i % 3 != 1 { f64::NAN } else { 1e-4 * i as f64 }).collect();
@@ -359,7 +359,7 @@ mod tests {
             Field::new("n".into(), DataType::UInt32),
             Field::new("t".into(), DataType::Float64),
         ]);
-        let layout = TableLayout::new(schema.clone(), &[]).unwrap();
+        let layout = TableLayout::new(schema.clone()).unwrap();
         let names = ["r", "a-run-name-longer-than-fifteen-bytes"];
         for rows in [16, 17, 100, 1000, 4321] {
             for name in names {

@@ -110,22 +110,6 @@ const CELL_F32: [(&str, fn(&CellColumns) -> &Vec<f64>); 17] = [
     ("tau_over_p", |c| &c.tau_over_p),
 ];
 
-/// The Float32 columns, stored uncompressed (see [`crate::table_pages`]): physical values,
-/// with the undefined ones as nulls.
-const CELL_RAW: [&str; CELL_F32.len()] = names(&CELL_F32);
-const GRAIN_RAW: [&str; GRAIN_F32.len()] = names(&GRAIN_F32);
-
-/// The names of a table's Float32 columns.
-const fn names<C, const N: usize>(cols: &[(&'static str, C); N]) -> [&'static str; N] {
-    let mut out = [""; N];
-    let mut i = 0;
-    while i < N {
-        out[i] = cols[i].0;
-        i += 1;
-    }
-    out
-}
-
 /// Float32 grain columns, in table order.
 const GRAIN_F32: [(&str, fn(&GrainColumns) -> &Vec<f64>); 4] =
     [("a_p", |g| &g.a_p), ("sxx", |g| &g.sxx), ("sxy", |g| &g.sxy), ("syy", |g| &g.syy)];
@@ -164,7 +148,7 @@ static CELLS: LazyLock<TableLayout> = LazyLock::new(|| {
     f.push(Field::new("k".into(), DataType::UInt32));
     f.extend(CELL_F32.iter().map(|(n, _)| Field::new((*n).into(), DataType::Float32)));
     f.push(Field::new("flags".into(), DataType::UInt32));
-    TableLayout::new(Schema::from_iter(f), &CELL_RAW).expect("the cells schema has a Parquet layout")
+    TableLayout::new(Schema::from_iter(f)).expect("the cells schema has a Parquet layout")
 });
 
 /// Layout of grains.parquet: `id` and `contacts` (UInt32) are delta-encoded.
@@ -175,7 +159,7 @@ static GRAINS: LazyLock<TableLayout> = LazyLock::new(|| {
     f.push(Field::new("contacts".into(), DataType::UInt32));
     f.push(Field::new("touches_outer".into(), DataType::Boolean));
     f.extend(GRAIN_F32.iter().map(|(n, _)| Field::new((*n).into(), DataType::Float32)));
-    TableLayout::new(Schema::from_iter(f), &GRAIN_RAW).expect("the grains schema has a Parquet layout")
+    TableLayout::new(Schema::from_iter(f)).expect("the grains schema has a Parquet layout")
 });
 
 /// One frame's rows of cells.parquet and grains.parquet as Parquet pages (see

@@ -100,6 +100,15 @@ struct Feed<'a> {
 }
 
 impl Feed<'_> {
+    /// Release the feed and wake the workers, if any waits (`notify_all` is a system call).
+    fn release(feed: std::sync::MutexGuard<'_, Self>, wake: &std::sync::Condvar) {
+        let waiting = feed.waiting > 0;
+        drop(feed);
+        if waiting {
+            wake.notify_all();
+        }
+    }
+
     /// Assemble the chunks now in order, keeping every `every`-th frame.
     fn assemble(&mut self, every: u64) {
         while let Some(c) = self.early.remove(&self.next) {
@@ -251,11 +260,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                     w.times.tables += clock.lap();
                     let mut f = feed_w.lock().expect("frame feed poisoned");
                     f.in_flight -= 1;
-                    let waiting = f.waiting > 0;
-                    drop(f);
-                    if waiting {
-                        wake_w.notify_all();
-                    }
+                    Feed::release(f, wake_w);
                 }
             }
             clock.lap();
@@ -321,11 +326,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                                 f.early.insert(c, d);
                                 f.assemble(every);
                                 f.decode_ns += t.lap();
-                                let waiting = f.waiting > 0;
-                                drop(f);
-                                if waiting {
-                                    wake.notify_all();
-                                }
+                                Feed::release(f, wake);
                             }
                             Step::Analyse(seq, fr) => {
                                 let mut t = StageTimes::default();
