@@ -6,7 +6,7 @@
 //! estimates the column's cardinality (HyperLogLog) — only to fall back to plain encoding for
 //! physical values, which are all distinct. Here each analysis worker encodes its own frame's
 //! columns into compressed Parquet data pages ([`TablePages`], one page per column per frame),
-//! and the table thread only appends whole row groups of such pages to the file
+//! and the worker writing the tables only appends whole row groups of such pages to the file
 //! (`ParquetSink::write_pages` in [`crate::tables`]). The pages are written straight from the
 //! analysis columns ([`TableLayout::encode`]: format version 1 data pages of optional columns,
 //! as polars writes them, compressed by polars' codec, but for the constant columns, whose LZ4

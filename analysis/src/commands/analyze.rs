@@ -1,7 +1,7 @@
 //! `cells analyze run.mcap [more.mcap …] --out DIR [--every K] [--window A:B] [--json]`.
 //!
 //! Runs are analysed in parallel (rayon); within a run, the pool's workers decode the file's
-//! chunks and analyse and encode the frames, one at a time each, and a table thread writes them
+//! chunks and analyse and encode the frames, one at a time each, and take turns writing them
 //! in order, so memory stays bounded by a few frames per worker whatever the file size
 //! (decoding, analysis and table writing overlap: see [`analyze_file`]). Tables are flushed every ~256k rows.
 //! A truncated or corrupt file yields the frames that were readable plus a damage report (stderr
@@ -56,7 +56,7 @@ pub fn run_id(path: &Path) -> String {
     path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| path.display().to_string())
 }
 
-/// What the table thread hands back at the end.
+/// What a run's tables hand back at the end.
 struct Written {
     acc: SummaryAcc,
     warnings: Vec<String>,
@@ -65,7 +65,111 @@ struct Written {
     times: StageTimes,
 }
 
-/// One analysed frame on its way to the table thread: decode order, the result and its encoded
+/// What the tables of one run are written with: the run's buffers, what the run's summary is
+/// built from, and the scene file.
+struct TableState {
+    buffers: RunBuffers,
+    written: Written,
+    scene: Option<RecordWriter>,
+}
+
+/// The analysed frames of one run on their way into the tables, which are written in decode
+/// order. There is no table thread: the worker that hands in the next frame to write writes
+/// it, and every frame that follows it and is already waiting ([`Tables::hand_in`]). A worker
+/// that hands in a frame while another writes leaves it to that one and goes back to the
+/// analysis. (A table thread cost a wake-up, a system call and a context switch per frame:
+/// ~3 % of the CPU time of a 2500-grain frame and ~10 % of a 400-grain one.)
+struct Tables {
+    /// Handed in out of order, waiting for an earlier frame.
+    waiting: std::collections::BTreeMap<u64, Analysed>,
+    /// The next frame to write.
+    next: u64,
+    /// A worker is writing (it owns `state` meanwhile, outside the lock).
+    writing: bool,
+    state: Option<TableState>,
+    /// Writing failed: the workers stop and the run reports this.
+    error: Option<anyhow::Error>,
+}
+
+impl Tables {
+    /// Hand in an analysed frame; write it and what follows it if no other worker is writing.
+    /// `Err` once writing has failed (the error itself is kept for the run's report).
+    fn hand_in(
+        tables: &std::sync::Mutex<Tables>,
+        item: Analysed,
+        path: &Path,
+        sinks: &Sinks,
+        feed: &std::sync::Mutex<Feed<'_>>,
+        wake: &std::sync::Condvar,
+    ) -> Result<(), ()> {
+        let mut t = tables.lock().expect("tables poisoned");
+        if t.error.is_some() {
+            return Err(());
+        }
+        t.waiting.insert(item.0, item);
+        if t.writing {
+            return Ok(());
+        }
+        let mut clock = CpuClock::start();
+        loop {
+            let next = t.next;
+            let Some(item) = t.waiting.remove(&next) else { break };
+            t.next += 1;
+            t.writing = true;
+            let mut state = t.state.take().expect("the tables' state is here while nobody writes");
+            drop(t);
+            clock.lap();
+            let done = state.write(item, path, sinks);
+            state.written.times.tables += clock.lap();
+            t = tables.lock().expect("tables poisoned");
+            t.state = Some(state);
+            t.writing = false;
+            if let Err(e) = done {
+                t.error = Some(e);
+                drop(t);
+                let mut f = feed.lock().expect("frame feed poisoned");
+                f.closed = true;
+                drop(f);
+                wake.notify_all();
+                return Err(());
+            }
+            let mut f = feed.lock().expect("frame feed poisoned");
+            f.in_flight -= 1;
+            Feed::release(f, wake);
+        }
+        Ok(())
+    }
+}
+
+impl TableState {
+    /// Append one frame (in decode order) to the run's buffers, summary and scene; flush the
+    /// buffers when they are full.
+    fn write(&mut self, item: Analysed, path: &Path, sinks: &Sinks) -> anyhow::Result<()> {
+        let (_, r, t, index, nc) = item;
+        let w = &mut self.written;
+        w.times.add(&t);
+        match r {
+            Ok((r, pages)) => {
+                w.analysed += 1;
+                w.contacts += nc as u64;
+                w.warnings.extend(r.warnings.iter().map(|m| format!("{}: {m}", path.display())));
+                w.acc.push(&r);
+                self.buffers.push(&r, pages);
+                if let Some(sc) = self.scene.as_mut() {
+                    sc.write_scene(r.row.time, &crate::scene::cell_scene(&r))?;
+                }
+                r.cells.recycle();
+            }
+            Err(e) => w.warnings.push(format!("{}: frame {index} skipped: {e}", path.display())),
+        }
+        if self.buffers.rows() >= FLUSH_ROWS {
+            sinks.flush(&mut self.buffers)?;
+        }
+        Ok(())
+    }
+}
+
+/// One analysed frame on its way into the tables: decode order, the result and its encoded
 /// table pages, stage times, frame index, contacts.
 type Analysed = (u64, crate::Result<(FrameResult, FramePages)>, StageTimes, u64, usize);
 
@@ -84,13 +188,13 @@ struct Feed<'a> {
     /// Complete frames seen (for `--every`) and frames kept.
     seen: u64,
     sent: u64,
-    /// Frames kept but not yet written by the table thread (bounds memory).
+    /// Frames kept but not yet written to the tables (bounds memory).
     in_flight: usize,
     /// The walk is over (or a decode error ended the stream).
     walked: bool,
     /// The end of the stream was handled (no frame will be added to `ready`).
     ended: bool,
-    /// The table thread has stopped (normally or on an error): workers stop too.
+    /// Writing the tables failed: workers stop too.
     closed: bool,
     stop: Option<anyhow::Error>,
     decode_ns: u64,
@@ -162,8 +266,9 @@ enum Step<'a> {
 /// next chunk of the file ([`FrameChunks`]: the walk only reads chunk headers), decompresses and
 /// decodes it, and feeds it — and any chunks other workers decoded out of turn — to the frame
 /// assembler in file order; each analysed frame's table pages are encoded on its worker (see
-/// [`FramePages`]). A table thread puts the results back in decode order, appends them to the
-/// run's buffers, flushes them to Parquet and writes the scene. Memory: a worker takes a new
+/// [`FramePages`]), and the worker whose frame is the next in decode order appends it and the
+/// waiting frames after it to the run's buffers, flushes them to Parquet and writes the scene
+/// ([`Tables`]). Memory: a worker takes a new
 /// chunk only while fewer than `batch_per_worker × workers` frames are assembled but not yet
 /// written, whatever the file size.
 pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn Fn() + Sync)) -> anyhow::Result<RunOutcome> {
@@ -211,144 +316,104 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
     });
     let wake = std::sync::Condvar::new();
     let lock = || feed.lock().expect("frame feed poisoned");
-    let written = std::thread::scope(|s| -> anyhow::Result<Written> {
-        let (rtx, rrx) = std::sync::mpsc::sync_channel::<Analysed>(limit);
-        let meta_w = meta.clone();
-        let (feed_w, wake_w) = (&feed, &wake);
-        let writer = s.spawn(move || -> anyhow::Result<Written> {
-            // however this thread ends, the workers must not wait for it any longer
-            struct Close<'f, 'a>(&'f std::sync::Mutex<Feed<'a>>, &'f std::sync::Condvar);
-            impl Drop for Close<'_, '_> {
-                fn drop(&mut self) {
-                    if let Ok(mut f) = self.0.lock() {
-                        f.closed = true;
-                    }
-                    self.1.notify_all();
-                }
-            }
-            let _close = Close(feed_w, wake_w);
-            let mut buffers = RunBuffers::new(meta_w.clone(), cfg.with_grains);
-            let mut w = Written { acc: SummaryAcc::new(meta_w, cfg.window, cfg.options), warnings: Vec::new(), analysed: 0, contacts: 0, times: StageTimes::default() };
-            let mut scene = scene;
-            // results arrive in completion order; tables and scene are written in decode order
-            let mut waiting = std::collections::BTreeMap::new();
-            let mut next = 0u64;
-            let mut clock = CpuClock::start();
-            for item in rrx {
-                waiting.insert(item.0, item);
-                while let Some((_, r, t, index, nc)) = waiting.remove(&next) {
-                    next += 1;
-                    clock.lap();
-                    w.times.add(&t);
-                    match r {
-                        Ok((r, pages)) => {
-                            w.analysed += 1;
-                            w.contacts += nc as u64;
-                            w.warnings.extend(r.warnings.iter().map(|m| format!("{}: {m}", path.display())));
-                            w.acc.push(&r);
-                            buffers.push(&r, pages);
-                            if let Some(sc) = scene.as_mut() {
-                                sc.write_scene(r.row.time, &crate::scene::cell_scene(&r))?;
+    let tables = std::sync::Mutex::new(Tables {
+        waiting: Default::default(),
+        next: 0,
+        writing: false,
+        state: Some(TableState {
+            buffers: RunBuffers::new(meta.clone(), cfg.with_grains),
+            written: Written { acc: SummaryAcc::new(meta.clone(), cfg.window, cfg.options), warnings: Vec::new(), analysed: 0, contacts: 0, times: StageTimes::default() },
+            scene,
+        }),
+        error: None,
+    });
+    rayon::scope(|sc| {
+        for _ in 0..workers {
+            let (meta, wake, lock, tables, feed) = (&meta, &wake, &lock, &tables, &feed);
+            sc.spawn(move |_| {
+                let mut dec = ChunkDecoder::default();
+                loop {
+                    let step = {
+                        let mut f = lock();
+                        loop {
+                            if f.closed {
+                                break Step::Done;
                             }
-                            r.cells.recycle();
-                        }
-                        Err(e) => w.warnings.push(format!("{}: frame {index} skipped: {e}", path.display())),
-                    }
-                    if buffers.rows() >= FLUSH_ROWS {
-                        sinks.flush(&mut buffers)?;
-                    }
-                    w.times.tables += clock.lap();
-                    let mut f = feed_w.lock().expect("frame feed poisoned");
-                    f.in_flight -= 1;
-                    Feed::release(f, wake_w);
-                }
-            }
-            clock.lap();
-            sinks.flush(&mut buffers)?;
-            if let Some(sc) = scene {
-                sc.finish().context("cannot finish the scene file")?;
-            }
-            w.times.tables += clock.lap();
-            Ok(w)
-        });
-        rayon::scope(|sc| {
-            for _ in 0..workers {
-                let rtx = rtx.clone();
-                let (meta, wake, lock) = (&meta, &wake, &lock);
-                sc.spawn(move |_| {
-                    let mut dec = ChunkDecoder::default();
-                    loop {
-                        let step = {
-                            let mut f = lock();
-                            loop {
-                                if f.closed {
-                                    break Step::Done;
-                                }
-                                if let Some((seq, fr)) = f.ready.pop_front() {
-                                    break Step::Analyse(seq, fr);
-                                }
-                                if f.ended {
-                                    break Step::Done;
-                                }
-                                if !f.walked && f.in_flight < limit {
-                                    let mut t = CpuClock::start();
-                                    let job = f.chunks.next();
-                                    f.decode_ns += t.lap();
-                                    match job {
-                                        Some(job) => {
-                                            let c = f.taken;
-                                            f.taken += 1;
-                                            break Step::Decode(c, job);
+                            if let Some((seq, fr)) = f.ready.pop_front() {
+                                break Step::Analyse(seq, fr);
+                            }
+                            if f.ended {
+                                break Step::Done;
+                            }
+                            if !f.walked && f.in_flight < limit {
+                                let mut t = CpuClock::start();
+                                let job = f.chunks.next();
+                                f.decode_ns += t.lap();
+                                match job {
+                                    Some(job) => {
+                                        let c = f.taken;
+                                        f.taken += 1;
+                                        break Step::Decode(c, job);
+                                    }
+                                    None => {
+                                        f.walked = true;
+                                        f.assemble(every);
+                                        if f.waiting > 0 {
+                                            wake.notify_all();
                                         }
-                                        None => {
-                                            f.walked = true;
-                                            f.assemble(every);
-                                            if f.waiting > 0 {
-                                                wake.notify_all();
-                                            }
-                                            continue;
-                                        }
+                                        continue;
                                     }
                                 }
-                                // other workers are decoding the last chunks, or the tables
-                                // are behind: wait for either
-                                f.waiting += 1;
-                                f = wake.wait(f).expect("frame feed poisoned");
-                                f.waiting -= 1;
                             }
-                        };
-                        match step {
-                            Step::Done => break,
-                            Step::Decode(c, job) => {
-                                let mut t = CpuClock::start();
-                                let d = job.decode(&mut dec);
-                                let mut f = lock();
-                                f.early.insert(c, d);
-                                f.assemble(every);
-                                f.decode_ns += t.lap();
-                                Feed::release(f, wake);
-                            }
-                            Step::Analyse(seq, fr) => {
-                                let mut t = StageTimes::default();
-                                let r = analyze_frame(&fr, &cfg.options, &mut t).and_then(|r| {
-                                    let mut t0 = CpuClock::start();
-                                    let pages = FramePages::encode(meta, &r, cfg.with_grains)?;
-                                    t.tables += t0.lap();
-                                    Ok((r, pages))
-                                });
-                                on_frame();
-                                if rtx.send((seq, r, t, fr.index(), fr.contact_count())).is_err() {
-                                    break; // the table thread failed: its error is reported below
-                                }
+                            // other workers are decoding the last chunks, or the tables
+                            // are behind: wait for either
+                            f.waiting += 1;
+                            f = wake.wait(f).expect("frame feed poisoned");
+                            f.waiting -= 1;
+                        }
+                    };
+                    match step {
+                        Step::Done => break,
+                        Step::Decode(c, job) => {
+                            let mut t = CpuClock::start();
+                            let d = job.decode(&mut dec);
+                            let mut f = lock();
+                            f.early.insert(c, d);
+                            f.assemble(every);
+                            f.decode_ns += t.lap();
+                            Feed::release(f, wake);
+                        }
+                        Step::Analyse(seq, fr) => {
+                            let mut t = StageTimes::default();
+                            let r = analyze_frame(&fr, &cfg.options, &mut t).and_then(|r| {
+                                let mut t0 = CpuClock::start();
+                                let pages = FramePages::encode(meta, &r, cfg.with_grains)?;
+                                t.tables += t0.lap();
+                                Ok((r, pages))
+                            });
+                            on_frame();
+                            let item = (seq, r, t, fr.index(), fr.contact_count());
+                            if Tables::hand_in(tables, item, path, sinks, feed, wake).is_err() {
+                                break; // writing failed: the error is reported below
                             }
                         }
                     }
-                });
-            }
-        });
-        drop(rtx);
-        writer.join().expect("table thread panicked")
-    })?;
+                }
+            });
+        }
+    });
+    let tables = tables.into_inner().expect("tables poisoned");
+    if let Some(e) = tables.error {
+        return Err(e);
+    }
+    let TableState { mut buffers, written: mut w, scene } = tables.state.expect("the tables' state is back once every worker is done");
+    let mut clock = CpuClock::start();
+    sinks.flush(&mut buffers)?;
+    if let Some(sc) = scene {
+        sc.finish().context("cannot finish the scene file")?;
+    }
+    w.times.tables += clock.lap();
+    let written = w;
     let Written { acc, mut warnings, analysed, contacts, mut times } = written;
     let f = feed.into_inner().expect("frame feed poisoned");
     times.decode += f.decode_ns;
