@@ -162,3 +162,33 @@ fn frame_without_cells_is_counted_and_warned() {
     let o = o[0].as_ref().unwrap();
     assert!(o.warnings.iter().any(|w| w.contains("no interior cells")), "{:?}", o.warnings);
 }
+
+/// A table that cannot be written mid-run (here cells.parquet on /dev/full, which fails every
+/// write with ENOSPC) stops the run with that error, whichever worker was writing, and neither
+/// hangs the other workers nor takes the other tables down with it unreported.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_table_write_failure_mid_run_stops_the_run_with_its_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("long.mcap");
+    // ~700 rows a frame (cells + grains): the buffers are flushed mid-run after ~375 frames
+    write(&p, &run_msg(), &frames(420));
+    let out = dir.path().join("o");
+    std::fs::create_dir_all(&out).unwrap();
+    std::os::unix::fs::symlink("/dev/full", out.join("cells.parquet")).unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let r = pool.install(|| analyze_files(&[p], &out, &cfg(), false).map(|(s, _)| s));
+        let _ = tx.send(r.map_err(|e| format!("{e:#}")));
+    });
+    let r = rx.recv_timeout(std::time::Duration::from_secs(120)).expect("the analysis hung after a write failure");
+    let e = match r {
+        Ok(s) => {
+            assert!(s.runs.is_empty(), "the run must not be reported as analysed");
+            s.failed[0].error.clone()
+        }
+        Err(e) => e,
+    };
+    assert!(e.contains("cells"), "{e}");
+}
