@@ -32,14 +32,18 @@ pub const SPARSE: usize = 16;
 /// Append the page body of the values `v` (NaN → null) to `out`.
 pub fn encode(v: &[f64], out: &mut Vec<u8>) {
     let undefined: usize = v.iter().map(|x| x.is_nan() as usize).sum();
+    let sparse = undefined * SPARSE < v.len();
+    // room for the whole body at once (no regrowth, which copies the page): the length, at
+    // most two runs of ≤ 11 bytes per NaN plus one (RLE) or ⌈n/8⌉ + 10 bytes (bit-packed), the
+    // values (and compact_values' slack)
+    let levels_max = if sparse { 22 * undefined + 11 } else { v.len().div_ceil(8) + 10 };
+    out.reserve(4 + levels_max + 4 * (v.len() + 1));
     let len_at = out.len();
     out.extend_from_slice(&[0; 4]);
-    let sparse = undefined * SPARSE < v.len();
     let stretches = if sparse { rle_levels(v, undefined, out) } else { bit_packed_levels(v, out) };
     let levels = (out.len() - len_at - 4) as u32;
     out[len_at..len_at + 4].copy_from_slice(&levels.to_le_bytes());
     if sparse {
-        out.reserve(4 * (v.len() - undefined));
         for (a, b) in stretches {
             put_values(out, &v[a..b]);
         }
