@@ -12,6 +12,8 @@ use std::time::Instant;
 pub struct CpuClock {
     last: u64,
     wall: Instant,
+    /// A clock that is off reads nothing and laps 0 ([`CpuClock::start_if`]).
+    on: bool,
 }
 
 /// CPU time consumed by the calling thread so far \[ns\], or `None` where unsupported.
@@ -34,11 +36,23 @@ impl CpuClock {
     /// Start timing on the calling thread.
     pub fn start() -> Self {
         let wall = Instant::now();
-        CpuClock { last: thread_cpu_ns().unwrap_or(0), wall }
+        CpuClock { last: thread_cpu_ns().unwrap_or(0), wall, on: true }
+    }
+
+    /// Start timing if `on`; otherwise a clock whose laps are 0 and cost no system call.
+    pub fn start_if(on: bool) -> Self {
+        if on {
+            CpuClock::start()
+        } else {
+            CpuClock { last: 0, wall: Instant::now(), on: false }
+        }
     }
 
     /// Time since the previous lap (or the start) \[ns\], and restart.
     pub fn lap(&mut self) -> u64 {
+        if !self.on {
+            return 0;
+        }
         match thread_cpu_ns() {
             Some(now) => {
                 let d = now.saturating_sub(self.last);

@@ -23,7 +23,7 @@ pub use crate::frame_columns::*;
 
 /// Analyse one frame.
 pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> Result<FrameResult> {
-    let mut t = CpuClock::start();
+    let mut t = CpuClock::start_if(times.timed);
     let v = FrameView::new(frame)?;
     let n = v.n;
     let rat = find_rattlers(n, &v.ci, &v.cj, opts.rattlers);

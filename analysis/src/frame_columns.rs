@@ -26,6 +26,10 @@ pub struct Options {
 /// CPU time per stage \[ns\] (thread CPU clock, see [`crate::cpu_clock`]), accumulated over frames.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StageTimes {
+    /// Whether the stages are timed at all (all times stay 0 otherwise). Only `cells bench`
+    /// asks: every read of a thread's CPU clock is a system call (~2 µs on this VM, ~13 a
+    /// frame: 1 % of the CPU time of a 2500-grain frame, 4 % of a 400-grain one).
+    pub timed: bool,
     pub decode: u64,
     pub rattlers: u64,
     pub network: u64,
@@ -39,6 +43,7 @@ pub struct StageTimes {
 impl StageTimes {
     /// Add another accumulator.
     pub fn add(&mut self, o: &StageTimes) {
+        self.timed |= o.timed;
         self.decode += o.decode;
         self.rattlers += o.rattlers;
         self.network += o.network;

@@ -12,7 +12,7 @@ use quadron_analysis::commands::analyze::{analyze_files, RunConfig};
 use quadron_analysis::frame_analysis::Options;
 
 fn cfg() -> RunConfig {
-    RunConfig { options: Options::default(), every: 1, window: [0.08, 0.16], with_grains: true, batch_per_worker: 2, scene: None }
+    RunConfig { options: Options::default(), every: 1, window: [0.08, 0.16], with_grains: true, batch_per_worker: 2, scene: None, time_stages: false }
 }
 
 fn run_msg() -> quadron::Run {

@@ -39,6 +39,8 @@ pub struct RunConfig {
     pub batch_per_worker: usize,
     /// `--scene` base path and the number of runs sharing it.
     pub scene: Option<(PathBuf, usize)>,
+    /// Time the stages ([`StageTimes::timed`]; `cells bench` does, `cells analyze` does not).
+    pub time_stages: bool,
 }
 
 /// What one run produced.
@@ -101,6 +103,7 @@ impl Tables {
         sinks: &Sinks,
         feed: &std::sync::Mutex<Feed<'_>>,
         wake: &std::sync::Condvar,
+        timed: bool,
     ) -> Result<(), ()> {
         let mut t = tables.lock().expect("tables poisoned");
         if t.error.is_some() {
@@ -110,7 +113,7 @@ impl Tables {
         if t.writing {
             return Ok(());
         }
-        let mut clock = CpuClock::start();
+        let mut clock = CpuClock::start_if(timed);
         loop {
             let next = t.next;
             let Some(item) = t.waiting.remove(&next) else { break };
@@ -297,6 +300,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
     let workers = rayon::current_num_threads().max(1);
     let limit = (workers * cfg.batch_per_worker).max(2);
     let every = cfg.every;
+    let timed = cfg.time_stages;
     let feed = std::sync::Mutex::new(Feed {
         chunks: reader.frame_chunks(),
         taken: 0,
@@ -346,7 +350,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                                 break Step::Done;
                             }
                             if !f.walked && f.in_flight < limit {
-                                let mut t = CpuClock::start();
+                                let mut t = CpuClock::start_if(timed);
                                 let job = f.chunks.next();
                                 f.decode_ns += t.lap();
                                 match job {
@@ -375,7 +379,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                     match step {
                         Step::Done => break,
                         Step::Decode(c, job) => {
-                            let mut t = CpuClock::start();
+                            let mut t = CpuClock::start_if(timed);
                             let d = job.decode(&mut dec);
                             let mut f = lock();
                             f.early.insert(c, d);
@@ -384,16 +388,16 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                             Feed::release(f, wake);
                         }
                         Step::Analyse(seq, fr) => {
-                            let mut t = StageTimes::default();
+                            let mut t = StageTimes { timed, ..Default::default() };
                             let r = analyze_frame(&fr, &cfg.options, &mut t).and_then(|r| {
-                                let mut t0 = CpuClock::start();
+                                let mut t0 = CpuClock::start_if(timed);
                                 let pages = FramePages::encode(meta, &r, cfg.with_grains)?;
                                 t.tables += t0.lap();
                                 Ok((r, pages))
                             });
                             on_frame();
                             let item = (seq, r, t, fr.index(), fr.contact_count());
-                            if Tables::hand_in(tables, item, path, sinks, feed, wake).is_err() {
+                            if Tables::hand_in(tables, item, path, sinks, feed, wake, timed).is_err() {
                                 break; // writing failed: the error is reported below
                             }
                         }
@@ -407,7 +411,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
         return Err(e);
     }
     let TableState { mut buffers, written: mut w, scene } = tables.state.expect("the tables' state is back once every worker is done");
-    let mut clock = CpuClock::start();
+    let mut clock = CpuClock::start_if(timed);
     sinks.flush(&mut buffers)?;
     if let Some(sc) = scene {
         sc.finish().context("cannot finish the scene file")?;
@@ -515,6 +519,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         with_grains: !args.no_grains,
         batch_per_worker: 4,
         scene: args.scene.clone().map(|p| (p, args.files.len())),
+        time_stages: false,
     };
     let progress = std::io::stderr().is_terminal();
     let (summary, outcomes) = pool.install(|| analyze_files(&args.files, &args.out, &cfg, progress))?;

@@ -129,6 +129,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         with_grains: true,
         batch_per_worker: 4,
         scene: None,
+        time_stages: true,
     };
     let out = dir.join("tables");
     let cpu0 = process_cpu_seconds();
