@@ -102,9 +102,9 @@ impl Faces {
         let h = net.half_edges();
         let mut face_of = vec![u32::MAX; h];
         let mut off = Vec::with_capacity(h / 3 + 8);
-        // every half-edge lies on exactly one walk (`next` is a permutation): h entries in all
-        let mut he = vec![0u32; h];
-        let mut len = 0;
+        // every half-edge lies on exactly one walk (`next` is a permutation): h entries in all,
+        // pushed in order (nothing zero-filled first)
+        let mut he = Vec::with_capacity(h);
         let mut kind = Vec::with_capacity(h / 3 + 8);
         let mut order = Vec::with_capacity(h / 3 + 8);
         let mut signed_area = Vec::with_capacity(h / 3 + 8);
@@ -119,7 +119,7 @@ impl Faces {
                 continue;
             }
             let w = kind.len() as u32;
-            let first = len;
+            let first = he.len();
             let mut e = start;
             let mut walls = 0usize;
             let mut a2 = 0.0;
@@ -129,8 +129,7 @@ impl Faces {
             let (mut xe, mut ye) = (x0, y0);
             loop {
                 face_of[e] = w;
-                he[len] = e as u32;
-                len += 1;
+                he.push(e as u32);
                 walls += usize::from(e >= wall_edges);
                 let nx = net.next[e] as usize;
                 let (xn, yn) = (net.px[nx], net.py[nx]);
@@ -143,6 +142,7 @@ impl Faces {
                     break;
                 }
             }
+            let len = he.len();
             let grains = (len - first - walls) as u32;
             let k = if walls > 0 {
                 if grains > 0 { FaceKind::Wall } else { FaceKind::Outer }

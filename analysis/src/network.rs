@@ -147,32 +147,29 @@ impl Network {
                 pos[raw as usize] = e as u32;
             }
         }
-        // the columns in half-edge order e = 0, 1, … (vertex by vertex), each collected from the
-        // sorted slots in one pass (no per-value capacity check, nothing zero-filled first)
+        // the columns in half-edge order e = 0, 1, … (vertex by vertex), written in one pass over
+        // the sorted slots (each slot and each contact point is read once; nothing is
+        // zero-filled first)
         let mut from = Vec::with_capacity(h);
         for u in 0..nv {
             from.extend(std::iter::repeat_n(u as u32, deg[u] as usize));
         }
-        let to: Vec<u32> = slots
-            .iter()
-            .map(|&(_, raw)| {
-                let r = raw as usize;
-                if r < 2 * m {
-                    let k = r / 2;
-                    if r % 2 == 0 { v.cj[k] } else { v.ci[k] }
-                } else {
-                    let w = (r - 2 * m) / 2;
-                    (n + if r % 2 == 0 { (w + 1) % WALLS } else { w }) as u32
-                }
-            })
-            .collect();
-        let point = |raw: u32| -> [f64; 2] {
+        let (mut to, mut twin) = (Vec::with_capacity(h), Vec::with_capacity(h));
+        let (mut px, mut py) = (Vec::with_capacity(h), Vec::with_capacity(h));
+        for &(_, raw) in &slots {
             let r = raw as usize;
-            if r < 2 * m { v.point(r / 2) } else { corner(v.bounds, (r - 2 * m) / 2) }
-        };
-        let px: Vec<f64> = slots.iter().map(|&(_, raw)| point(raw)[0]).collect();
-        let py: Vec<f64> = slots.iter().map(|&(_, raw)| point(raw)[1]).collect();
-        let twin: Vec<u32> = slots.iter().map(|&(_, raw)| pos[(raw ^ 1) as usize]).collect();
+            let (t, p) = if r < 2 * m {
+                let k = r / 2;
+                (if r % 2 == 0 { v.cj[k] } else { v.ci[k] }, v.point(k))
+            } else {
+                let w = (r - 2 * m) / 2;
+                ((n + if r % 2 == 0 { (w + 1) % WALLS } else { w }) as u32, corner(v.bounds, w))
+            };
+            to.push(t);
+            px.push(p[0]);
+            py.push(p[1]);
+            twin.push(pos[(raw ^ 1) as usize]);
+        }
         let (components, grain_root) = components(v, active, &deg);
         let mut net = Network { n, off, from, to, twin, next: Vec::new(), px, py, components, grain_root };
         // every half-edge's successor, in one pass of independent iterations
