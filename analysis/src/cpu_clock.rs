@@ -3,8 +3,9 @@
 //! Stage times used to be wall-clock laps on each thread; on a shared machine (more runnable
 //! threads than cores) a lap then also counts the time the thread sat preempted, and the split
 //! reflected the load more than the code. [`CpuClock`] reads the thread's own CPU clock
-//! (`CLOCK_THREAD_CPUTIME_ID`, ~0.1–0.3 µs a read; a frame takes ~1 ms and is read 8 times).
-//! Elsewhere than on Linux it falls back to the wall clock.
+//! (`CLOCK_THREAD_CPUTIME_ID`: a system call, 0.2 µs in a tight loop here and more between the
+//! stages of a frame). Elsewhere than on Linux it falls back to the wall clock. Only
+//! `cells bench` times the stages; elsewhere the clocks are off ([`CpuClock::start_if`]).
 
 use std::time::Instant;
 

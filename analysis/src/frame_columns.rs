@@ -27,8 +27,8 @@ pub struct Options {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StageTimes {
     /// Whether the stages are timed at all (all times stay 0 otherwise). Only `cells bench`
-    /// asks: every read of a thread's CPU clock is a system call (~2 µs on this VM, ~13 a
-    /// frame: 1 % of the CPU time of a 2500-grain frame, 4 % of a 400-grain one).
+    /// asks: every read of a thread's CPU clock is a system call, about 20 a frame (perf put
+    /// ~1 % of a one-worker run on 2500-grain frames in them).
     pub timed: bool,
     pub decode: u64,
     pub rattlers: u64,
