@@ -271,7 +271,7 @@ enum Step<'a> {
 /// assembler in file order; each analysed frame's table pages are encoded on its worker (see
 /// [`FramePages`]), and the worker whose frame is the next in decode order appends it and the
 /// waiting frames after it to the run's buffers, flushes them to Parquet and writes the scene
-/// ([`Tables`]). Memory: a worker takes a new
+/// (`Tables`). Memory: a worker takes a new
 /// chunk only while fewer than `batch_per_worker × workers` frames are assembled but not yet
 /// written, whatever the file size.
 pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn Fn() + Sync)) -> anyhow::Result<RunOutcome> {
