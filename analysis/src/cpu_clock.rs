@@ -36,17 +36,14 @@ pub fn thread_cpu_ns() -> Option<u64> {
 impl CpuClock {
     /// Start timing on the calling thread.
     pub fn start() -> Self {
-        let wall = Instant::now();
-        CpuClock { last: thread_cpu_ns().unwrap_or(0), wall, on: true }
+        CpuClock::start_if(true)
     }
 
     /// Start timing if `on`; otherwise a clock whose laps are 0 and cost no system call.
     pub fn start_if(on: bool) -> Self {
-        if on {
-            CpuClock::start()
-        } else {
-            CpuClock { last: 0, wall: Instant::now(), on: false }
-        }
+        let wall = Instant::now();
+        let last = if on { thread_cpu_ns().unwrap_or(0) } else { 0 };
+        CpuClock { last, wall, on }
     }
 
     /// Time since the previous lap (or the start) \[ns\], and restart.

@@ -22,6 +22,15 @@ impl Compression {
         }
     }
 
+    /// The name [`Compression::parse`] reads: `zstd`, `lz4` or `none`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Compression::Zstd => "zstd",
+            Compression::Lz4 => "lz4",
+            Compression::None => "none",
+        }
+    }
+
     /// Parse `zstd`, `lz4` or `none`.
     pub fn parse(s: &str) -> Option<Compression> {
         match s.to_ascii_lowercase().as_str() {
@@ -50,6 +59,18 @@ impl Default for WriteOptions {
             compression: Compression::Zstd,
             overwrite: false,
             zstd_level: 3,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_back() {
+        for c in [Compression::Zstd, Compression::Lz4, Compression::None] {
+            assert_eq!(Compression::parse(c.name()), Some(c));
         }
     }
 }

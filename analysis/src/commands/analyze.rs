@@ -103,8 +103,8 @@ impl Tables {
         sinks: &Sinks,
         feed: &std::sync::Mutex<Feed<'_>>,
         wake: &std::sync::Condvar,
-        timed: bool,
     ) -> Result<(), ()> {
+        let timed = item.2.timed;
         let mut t = tables.lock().expect("tables poisoned");
         if t.error.is_some() {
             return Err(());
@@ -397,7 +397,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
                             });
                             on_frame();
                             let item = (seq, r, t, fr.index(), fr.contact_count());
-                            if Tables::hand_in(tables, item, path, sinks, feed, wake, timed).is_err() {
+                            if Tables::hand_in(tables, item, path, sinks, feed, wake).is_err() {
                                 break; // writing failed: the error is reported below
                             }
                         }

@@ -146,7 +146,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let cells: u64 = s.cells_in_window;
     let r = BenchResult {
         threads: pool.current_num_threads(),
-        compression: format!("{:?}", args.compression).to_ascii_lowercase(),
+        compression: args.compression.name().to_string(),
         frames: o.frames,
         grains_per_frame: variants.iter().map(|f| f.grain_count()).sum::<usize>() as f64 / variants.len() as f64,
         contacts_per_frame: c / o.frames as f64,
