@@ -50,15 +50,17 @@ impl Ellipse {
     pub const NONE: Ellipse = Ellipse { alpha: f64::NAN, theta_deg: f64::NAN, a: f64::NAN, b: f64::NAN, flags: NO_ELLIPSE };
 }
 
-/// Fit the ellipse to the points (xs, ys) around the centre (cx, cy).
-pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
+/// Fit the ellipse to the points (xs, ys) around the centre (cx, cy), in f64 whatever the
+/// points' type (`cells analyze` passes the cells' f32 vertex columns: an interior cell's
+/// vertices are contact points, which the record stores as f32, so no bit is lost).
+pub fn fit<T: Copy + Into<f64>>(xs: &[T], ys: &[T], cx: f64, cy: f64) -> Ellipse {
     let k = xs.len();
     if k < 4 {
         return Ellipse::NONE;
     }
     let mut r2 = 0.0;
     for i in 0..k {
-        r2 += (xs[i] - cx).powi(2) + (ys[i] - cy).powi(2);
+        r2 += (xs[i].into() - cx).powi(2) + (ys[i].into() - cy).powi(2);
     }
     let s = (r2 / k as f64).sqrt();
     if !(s > 0.0) {
@@ -69,7 +71,7 @@ pub fn fit(xs: &[f64], ys: &[f64], cx: f64, cy: f64) -> Ellipse {
     let mut rhs = [0.0f64; 3];
     let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
     for i in 0..k {
-        let (x, y) = ((xs[i] - cx) * inv, (ys[i] - cy) * inv);
+        let (x, y) = ((xs[i].into() - cx) * inv, (ys[i].into() - cy) * inv);
         let r = [x * x + y * y, x * x - y * y, 2.0 * x * y];
         // N is symmetric: the upper triangle only (r[a] r[b] and r[b] r[a] are the same float)
         for a in 0..3 {

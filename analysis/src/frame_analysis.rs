@@ -64,10 +64,6 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     let mut cells = CellColumns::for_frame(nc, nvert);
     let mut k_counts = [0u32; K_BINS];
     let mut non_simple = 0u32;
-    // the cells' vertices in f64 for the ellipse fits, gathered here with the f32 table copies
-    // (aligned with `cells.voff`) so the ellipse loop does not walk the faces again
-    let mut vx = vec![0.0f64; nvert];
-    let mut vy = vec![0.0f64; nvert];
     cells.voff[0] = 0;
     let mut c = 0;
     let mut vo = 0;
@@ -107,11 +103,14 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
         cells.cx[c] = q.cx[w];
         cells.cy[c] = q.cy[w];
         cells.flags[c] = flags;
+        // the vertices, in f32 for the table and for the ellipse fits: an interior cell touches
+        // no wall, so its vertices are contact points, recorded as f32 (not box corners), and
+        // the f32 copy holds them exactly
         let verts = vo..vo + k;
-        for ((((&e, x64), y64), x32), y32) in walk.iter().zip(&mut vx[verts.clone()]).zip(&mut vy[verts.clone()]).zip(&mut cells.vx[verts.clone()]).zip(&mut cells.vy[verts]) {
+        for ((&e, x32), y32) in walk.iter().zip(&mut cells.vx[verts.clone()]).zip(&mut cells.vy[verts]) {
             let (x, y) = (net.px[e as usize], net.py[e as usize]);
-            (*x64, *y64) = (x, y);
             (*x32, *y32) = (x as f32, y as f32);
+            debug_assert!(*x32 as f64 == x && *y32 as f64 == y, "an interior cell's vertex is an f32 contact point");
         }
         vo += k;
         cells.voff[c + 1] = vo as u32;
@@ -124,7 +123,7 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     for c in 0..nc {
         let pr = principal([cells.sxx[c], cells.sxy[c], cells.syy[c]]);
         let r = cells.voff[c] as usize..cells.voff[c + 1] as usize;
-        let el = ellipse::fit(&vx[r.clone()], &vy[r], cells.cx[c], cells.cy[c]);
+        let el = ellipse::fit(&cells.vx[r.clone()], &cells.vy[r], cells.cx[c], cells.cy[c]);
         let o = orientation(el.theta_deg, &pr);
         let mut flags = cells.flags[c] | el.flags;
         if !(pr.s2 > 0.0) {

@@ -9,6 +9,12 @@
 //! file (the other half map in the recording). [`keep_freed_memory`] fixes both thresholds
 //! high, so the columns of one frame reuse the memory of the previous one. The footprint stays
 //! what the pipeline holds at its peak (a few frames per worker).
+//!
+//! A worker's arena (a heap of its own, at most 64 MiB) is made writable piece by piece as it
+//! grows, one `mprotect` per growth: ≈ 500 calls per worker on the 400-frame bench file, where
+//! each arena grows to ≈ 24 MB. With a top pad of 64 MiB the whole heap is made writable when it
+//! is created (2 calls per worker; `strace -c`: 1021 → 12 calls). That reserves address space
+//! only: a page still becomes resident when it is first written.
 
 /// Keep freed memory for reuse instead of returning it to the kernel (glibc; elsewhere a no-op).
 pub fn keep_freed_memory() {
@@ -18,11 +24,13 @@ pub fn keep_freed_memory() {
         // frame) are still mapped and unmapped on their own
         const MMAP_THRESHOLD: libc::c_int = 32 << 20;
         const TRIM_THRESHOLD: libc::c_int = 256 << 20;
+        const TOP_PAD: libc::c_int = 64 << 20;
         // SAFETY: mallopt only sets allocator parameters; it is called before any worker thread
         // exists, with parameters and values glibc documents.
         unsafe {
             libc::mallopt(libc::M_MMAP_THRESHOLD, MMAP_THRESHOLD);
             libc::mallopt(libc::M_TRIM_THRESHOLD, TRIM_THRESHOLD);
+            libc::mallopt(libc::M_TOP_PAD, TOP_PAD);
         }
     }
 }

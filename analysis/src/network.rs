@@ -78,28 +78,44 @@ pub fn corner(bounds: [f64; 4], w: usize) -> [f64; 2] {
 
 impl Network {
     /// Build the network of the kept contacts (`active[k]`).
+    ///
+    /// Three passes: over the contacts (degrees, and the grain–grain unions of
+    /// [`Network::components`]), over the contacts again (each half-edge's sort key, target
+    /// and point into its vertex's slots), and over the sorted slots (the columns, the twins
+    /// and the successors). The point and target travel in the slot, so the last pass reads the
+    /// slots in order and gathers only each twin's position and its target's offsets.
     pub fn build(v: &FrameView, active: &[bool]) -> Network {
         let n = v.n;
         let nv = n + WALLS;
         let m = v.m();
-        let mut deg = vec![0u32; nv];
+        let (ci, cj, active) = (&v.ci[..m], &v.cj[..m], &active[..m]);
+        // degrees (in off[u + 1] first), grain–grain unions in contact order, wall contacts
+        let mut off = vec![0u32; nv + 1];
+        let mut uf = UnionFind::new(nv);
+        let mut unions = 0usize;
+        let mut wall_contacts = Vec::new();
         for k in 0..m {
             if active[k] {
-                deg[v.ci[k] as usize] += 1;
-                deg[v.cj[k] as usize] += 1;
+                let (a, b) = (ci[k], cj[k]);
+                off[a as usize + 1] += 1;
+                off[b as usize + 1] += 1;
+                if (b as usize) < n {
+                    unions += uf.union(a, b) as usize;
+                } else {
+                    wall_contacts.push(k);
+                }
             }
         }
         for w in 0..WALLS {
-            deg[n + w] += 2;
+            off[n + w + 1] += 2;
         }
-        let mut off = vec![0u32; nv + 1];
         for u in 0..nv {
-            off[u + 1] = off[u] + deg[u];
+            off[u + 1] += off[u];
         }
         let h = off[nv] as usize;
         // Raw half-edge ids: contact k → 2k (from i), 2k+1 (from j); corner c (wall c → c+1) →
         // 2m + 2c, reverse 2m + 2c + 1. Raw twin = raw ^ 1.
-        let mut slots: Vec<(f64, u32)> = vec![(0.0, 0); h];
+        let mut slots = vec![Slot::default(); h];
         let mut fill: Vec<u32> = off[..nv].to_vec();
         let dirs: [[f64; 2]; 4] = Wall::ALL.map(|w| {
             let nrm = w.normal();
@@ -109,72 +125,86 @@ impl Network {
             if !active[k] {
                 continue;
             }
-            let (a, b) = (v.ci[k] as usize, v.cj[k] as usize);
-            let p = v.point(k);
+            let (a, b) = (ci[k] as usize, cj[k] as usize);
+            let (x, y) = (v.px[k], v.py[k]);
+            let p = [x as f64, y as f64];
             let c = v.centre(a);
-            slots[fill[a] as usize] = (pseudo_angle(p[0] - c[0], p[1] - c[1]), 2 * k as u32);
-            fill[a] += 1;
-            let key_b = if b < n {
+            let fa = &mut fill[a];
+            slots[*fa as usize] = Slot { key: pseudo_angle(p[0] - c[0], p[1] - c[1]), raw: 2 * k as u32, to: b as u32, x, y };
+            *fa += 1;
+            let key = if b < n {
                 let c = v.centre(b);
                 pseudo_angle(p[0] - c[0], p[1] - c[1])
             } else {
                 let d = dirs[b - n];
                 p[0] * d[0] + p[1] * d[1]
             };
-            slots[fill[b] as usize] = (key_b, 2 * k as u32 + 1);
-            fill[b] += 1;
+            let fb = &mut fill[b];
+            slots[*fb as usize] = Slot { key, raw: 2 * k as u32 + 1, to: a as u32, x, y };
+            *fb += 1;
         }
         for w in 0..WALLS {
             let next = (w + 1) % WALLS;
             let raw = (2 * m + 2 * w) as u32;
             // corner edge w → next: at w it is the −dir end (key −inf); at next it is next's
-            // corner towards next + 3 = w, the +dir end (key +inf).
-            slots[fill[n + w] as usize] = (f64::NEG_INFINITY, raw);
+            // corner towards next + 3 = w, the +dir end (key +inf). The point is set from the
+            // bounds when the columns are written (a corner is not an f32 value).
+            slots[fill[n + w] as usize] = Slot { key: f64::NEG_INFINITY, raw, to: (n + next) as u32, x: 0.0, y: 0.0 };
             fill[n + w] += 1;
-            slots[fill[n + next] as usize] = (f64::INFINITY, raw + 1);
+            slots[fill[n + next] as usize] = Slot { key: f64::INFINITY, raw: raw + 1, to: (n + w) as u32, x: 0.0, y: 0.0 };
             fill[n + next] += 1;
         }
         let mut pos = vec![0u32; 2 * m + 2 * WALLS];
+        let mut from = Vec::with_capacity(h);
         for u in 0..nv {
             let (lo, hi) = (off[u] as usize, off[u + 1] as usize);
             let s = &mut slots[lo..hi];
             if s.len() <= 8 {
                 insertion_sort(s);
             } else {
-                s.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+                // ties (equal keys) in fill order, as the insertion sort leaves them
+                s.sort_unstable_by(|x, y| x.key.total_cmp(&y.key).then(x.raw.cmp(&y.raw)));
             }
-            for (e, &(_, raw)) in (lo..hi).zip(s.iter()) {
-                pos[raw as usize] = e as u32;
+            for (e, sl) in (lo..hi).zip(s.iter()) {
+                pos[sl.raw as usize] = e as u32;
             }
+            from.extend(std::iter::repeat_n(u as u32, hi - lo));
         }
-        // the columns in half-edge order e = 0, 1, … (vertex by vertex), written in one pass over
-        // the sorted slots (each slot and each contact point is read once; nothing is
-        // zero-filled first)
-        let mut from = Vec::with_capacity(h);
-        for u in 0..nv {
-            from.extend(std::iter::repeat_n(u as u32, deg[u] as usize));
-        }
-        let (mut to, mut twin) = (Vec::with_capacity(h), Vec::with_capacity(h));
+        // the columns in half-edge order e = 0, 1, … (vertex by vertex), in one pass over the
+        // sorted slots (nothing zero-filled first); the successor of e = u→v (`next_in_face`)
+        // leaves v just before the twin t = v→u in v's order, and v = to[e], so it needs no
+        // lookup of `from`
+        let (mut to, mut twin, mut next) = (Vec::with_capacity(h), Vec::with_capacity(h), Vec::with_capacity(h));
         let (mut px, mut py) = (Vec::with_capacity(h), Vec::with_capacity(h));
-        for &(_, raw) in &slots {
-            let r = raw as usize;
-            let (t, p) = if r < 2 * m {
-                let k = r / 2;
-                (if r % 2 == 0 { v.cj[k] } else { v.ci[k] }, v.point(k))
+        for sl in &slots {
+            let t = pos[(sl.raw ^ 1) as usize];
+            let w = sl.to as usize;
+            let (p0, p1) = (off[w], off[w + 1]);
+            next.push(if t == p0 { p1 - 1 } else { t - 1 });
+            to.push(sl.to);
+            twin.push(t);
+            if (sl.raw as usize) < 2 * m {
+                px.push(sl.x as f64);
+                py.push(sl.y as f64);
             } else {
-                let w = (r - 2 * m) / 2;
-                ((n + if r % 2 == 0 { (w + 1) % WALLS } else { w }) as u32, corner(v.bounds, w))
-            };
-            to.push(t);
-            px.push(p[0]);
-            py.push(p[1]);
-            twin.push(pos[(raw ^ 1) as usize]);
+                let c = corner(v.bounds, (sl.raw as usize - 2 * m) / 2);
+                px.push(c[0]);
+                py.push(c[1]);
+            }
         }
-        let (components, grain_root) = components(v, active, &deg);
-        let mut net = Network { n, off, from, to, twin, next: Vec::new(), px, py, components, grain_root };
-        // every half-edge's successor, in one pass of independent iterations
-        net.next = (0..h).map(|e| net.next_in_face(e) as u32).collect();
-        net
+        // components: the grain–grain partition (`grain_root`), then the wall contacts and the
+        // wall ring. Every successful union merges two components, so the network has
+        // (vertices with an edge) − (unions) of them.
+        let grain_root: Vec<u32> = (0..n as u32).map(|g| uf.find(g)).collect();
+        for &k in &wall_contacts {
+            unions += uf.union(ci[k], cj[k]) as usize;
+        }
+        for w in 0..WALLS - 1 {
+            unions += uf.union((n + w) as u32, (n + w + 1) as u32) as usize;
+        }
+        let with_edge = off.windows(2).filter(|d| d[1] > d[0]).count();
+        let components = with_edge - unions;
+        Network { n, off, from, to, twin, next, px, py, components, grain_root }
     }
 
     /// Number of vertices (grains + 4 walls).
@@ -213,37 +243,23 @@ impl Network {
     }
 }
 
-/// Components by union–find over the kept contacts: first the grain–grain contacts (their
-/// partition gives [`Network::grain_root`]), then the wall contacts and the wall ring. Every
-/// successful union merges two components, so the network has (vertices with an edge) − (unions)
-/// of them.
-fn components(v: &FrameView, active: &[bool], deg: &[u32]) -> (usize, Vec<u32>) {
-    let n = v.n;
-    let mut uf = UnionFind::new(n + WALLS);
-    let mut unions = 0usize;
-    for k in 0..v.m() {
-        if active[k] && (v.cj[k] as usize) < n {
-            unions += uf.union(v.ci[k], v.cj[k]) as usize;
-        }
-    }
-    let grain_root: Vec<u32> = (0..n as u32).map(|g| uf.find(g)).collect();
-    for k in 0..v.m() {
-        if active[k] && (v.cj[k] as usize) >= n {
-            unions += uf.union(v.ci[k], v.cj[k]) as usize;
-        }
-    }
-    for w in 0..WALLS - 1 {
-        unions += uf.union((n + w) as u32, (n + w + 1) as u32) as usize;
-    }
-    let with_edge = deg.iter().filter(|&&d| d > 0).count();
-    (with_edge - unions, grain_root)
+/// A half-edge while its vertex's list is sorted: the sort key (pseudo-angle, or position
+/// along a wall), the raw id (see `Network::build`), the target vertex and the contact point as
+/// recorded (f32, m).
+#[derive(Clone, Copy, Debug, Default)]
+struct Slot {
+    key: f64,
+    raw: u32,
+    to: u32,
+    x: f32,
+    y: f32,
 }
 
-fn insertion_sort(s: &mut [(f64, u32)]) {
+fn insertion_sort(s: &mut [Slot]) {
     for a in 1..s.len() {
         let x = s[a];
         let mut b = a;
-        while b > 0 && s[b - 1].0 > x.0 {
+        while b > 0 && s[b - 1].key > x.key {
             s[b] = s[b - 1];
             b -= 1;
         }
