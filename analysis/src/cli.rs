@@ -126,6 +126,11 @@ pub struct BenchArgs {
     /// `none`; shows what the decode stage costs with each.
     #[arg(long, default_value = "zstd", value_parser = parse_compression)]
     pub compression: quadron::record::Compression,
+    /// Times the analysis of the same recording is timed; the report gives the medians over
+    /// them and the fastest and slowest run (this host's speed varies by up to 2× within
+    /// minutes: one run says little).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub rounds: u32,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,

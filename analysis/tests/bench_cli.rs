@@ -47,3 +47,32 @@ fn bench_rejects_an_unknown_compression() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("unknown compression `brotli`"), "{err}");
 }
+
+#[test]
+fn bench_rounds_report_medians_and_the_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cells"))
+        .args(["bench", "--grains", "200", "--frames", "4", "--threads", "1", "--json", "--rounds", "3"])
+        .arg("--dir")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["rounds"], 3);
+    let median = r["contacts_per_second"].as_f64().unwrap();
+    let [lo, hi] = [0, 1].map(|k| r["contacts_per_second_range"][k].as_f64().unwrap());
+    assert!(lo > 0.0 && lo <= median && median <= hi, "slowest {lo}, median {median}, fastest {hi}");
+    let shares: f64 = r["stages"].as_array().unwrap().iter().map(|s| s[2].as_f64().unwrap()).sum();
+    assert!((shares - 1.0).abs() < 1e-9, "stage shares sum to {shares}");
+    // the tables of the last round are there
+    assert!(dir.path().join("tables").join("cells.parquet").exists());
+}
+
+#[test]
+fn bench_rejects_zero_rounds() {
+    let out = Command::new(env!("CARGO_BIN_EXE_cells")).args(["bench", "--frames", "1", "--rounds", "0"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--rounds"), "{err}");
+}

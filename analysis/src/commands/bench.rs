@@ -5,8 +5,9 @@
 //! It builds a few distinct packings ([`crate::bench::jittered_lattice`], or discs from
 //! `--packing FILE`), writes `--frames` frames of them to an MCAP through the root crate's
 //! `RecordWriter` (zstd as `sim` records, or `--compression`; not timed), then times `cells analyze` on that file
-//! (wall clock, all worker threads). Stage times are CPU time summed over threads (thread CPU
-//! clocks, [`crate::cpu_clock`]).
+//! (wall clock, all worker threads), `--rounds` times. Stage times are CPU time summed over
+//! threads (thread CPU clocks, [`crate::cpu_clock`]). With several rounds every figure is the
+//! median over the rounds, taken figure by figure.
 
 use std::time::Instant;
 
@@ -32,8 +33,12 @@ pub struct BenchResult {
     pub grains_per_frame: f64,
     pub contacts_per_frame: f64,
     pub cells_per_frame: f64,
+    /// Rounds timed; the figures below are medians over them.
+    pub rounds: u32,
     pub wall_seconds: f64,
     pub contacts_per_second: f64,
+    /// Contacts per second of the slowest and of the fastest round.
+    pub contacts_per_second_range: [f64; 2],
     /// User + system CPU seconds of the process during the analysis (from /proc/self/stat), and
     /// contacts per CPU second: robust against other load on the machine.
     pub cpu_seconds: Option<f64>,
@@ -84,6 +89,13 @@ fn process_cpu_seconds() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
+/// Median of a non-empty list (the mean of the two middle values for an even count).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
 /// Entry point of `cells bench`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let dir = match &args.dir {
@@ -132,17 +144,31 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         time_stages: true,
     };
     let out = dir.join("tables");
-    let cpu0 = process_cpu_seconds();
-    let t0 = Instant::now();
-    let (summary, outcomes) = pool.install(|| analyze_files(&[mcap.clone()], &out, &cfg, false))?;
-    let wall = t0.elapsed().as_secs_f64();
-    let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
-    let o = outcomes.into_iter().next().flatten().context("the benchmark run failed")?;
+    let mut rounds = Vec::new();
+    let mut last = None;
+    for _ in 0..args.rounds {
+        let cpu0 = process_cpu_seconds();
+        let t0 = Instant::now();
+        let (summary, outcomes) = pool.install(|| analyze_files(&[mcap.clone()], &out, &cfg, false))?;
+        let wall = t0.elapsed().as_secs_f64();
+        let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
+        let o = outcomes.into_iter().next().flatten().context("the benchmark run failed")?;
+        let mut times = StageTimes::default();
+        times.add(&o.times);
+        let stages: Vec<(&'static str, u64)> = times.stages().to_vec();
+        rounds.push((wall, cpu, stages));
+        last = Some((summary, o));
+    }
+    let (summary, o) = last.context("no round ran")?;
     let s = &summary.runs[0];
-    let mut times = StageTimes::default();
-    times.add(&o.times);
-    let total: u64 = times.stages().iter().map(|x| x.1).sum();
     let c = o.contacts as f64;
+    let wall = median(rounds.iter().map(|r| r.0).collect());
+    let cpu = rounds.iter().map(|r| r.1).collect::<Option<Vec<f64>>>().map(median);
+    let stage_ns: Vec<(String, f64)> = (0..rounds[0].2.len())
+        .map(|k| (rounds[0].2[k].0.to_string(), median(rounds.iter().map(|r| r.2[k].1 as f64).collect()) / c))
+        .collect();
+    let total: f64 = stage_ns.iter().map(|x| x.1).sum();
+    let (fastest, slowest) = rounds.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.0), b.max(r.0)));
     let cells: u64 = s.cells_in_window;
     let r = BenchResult {
         threads: pool.current_num_threads(),
@@ -151,11 +177,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         grains_per_frame: variants.iter().map(|f| f.grain_count()).sum::<usize>() as f64 / variants.len() as f64,
         contacts_per_frame: c / o.frames as f64,
         cells_per_frame: cells as f64 / o.frames as f64,
+        rounds: args.rounds,
         wall_seconds: wall,
         contacts_per_second: c / wall,
+        contacts_per_second_range: [c / slowest, c / fastest],
         cpu_seconds: cpu,
         contacts_per_cpu_second: cpu.map(|t| c / t),
-        stages: times.stages().iter().map(|&(n, t)| (n.to_string(), t as f64 / c, t as f64 / total as f64)).collect(),
+        stages: stage_ns.into_iter().map(|(n, ns)| (n, ns, ns / total)).collect(),
         mcap_bytes,
     };
     if args.json {
@@ -172,6 +200,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             mcap_bytes as f64 / 1e6,
             r.compression
         );
+        if r.rounds > 1 {
+            let [lo, hi] = r.contacts_per_second_range;
+            println!("medians of {} rounds; slowest–fastest round {:.2}–{:.2} M contacts/s", r.rounds, lo / 1e6, hi / 1e6);
+        }
         if let (Some(t), Some(r)) = (r.cpu_seconds, r.contacts_per_cpu_second) {
             println!("CPU: {t:.3} s user+sys, {:.2} M contacts per CPU second", r / 1e6);
         }
@@ -184,4 +216,16 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let _ = std::fs::remove_dir_all(&dir);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::median;
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(vec![7.0]), 7.0);
+    }
 }
