@@ -40,11 +40,16 @@ fn bench_tables_are_the_same_whatever_the_chunk_compression() {
     }
 }
 
+/// `cells bench ARGS` must fail before writing anything; its stderr.
+fn rejected(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_cells")).arg("bench").args(args).output().unwrap();
+    assert!(!out.status.success(), "cells bench {args:?} succeeded");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 #[test]
 fn bench_rejects_an_unknown_compression() {
-    let out = Command::new(env!("CARGO_BIN_EXE_cells")).args(["bench", "--frames", "1", "--compression", "brotli"]).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = rejected(&["--frames", "1", "--compression", "brotli"]);
     assert!(err.contains("unknown compression `brotli`"), "{err}");
 }
 
@@ -71,8 +76,6 @@ fn bench_rounds_report_medians_and_the_range() {
 
 #[test]
 fn bench_rejects_zero_rounds() {
-    let out = Command::new(env!("CARGO_BIN_EXE_cells")).args(["bench", "--frames", "1", "--rounds", "0"]).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = rejected(&["--frames", "1", "--rounds", "0"]);
     assert!(err.contains("--rounds"), "{err}");
 }
