@@ -64,3 +64,29 @@ fn scene_draws_every_analysed_cell_at_its_frame_time() {
     assert_eq!(updates, analysed, "one SceneUpdate per analysed frame");
     assert_eq!(matched, want.len(), "every frame with cells has its scene");
 }
+
+#[test]
+fn with_two_runs_each_scene_has_its_own_file_and_the_log_names_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("first.mcap"), dir.path().join("second.mcap"));
+    std::fs::copy(FIXTURE, &a).unwrap();
+    std::fs::copy(FIXTURE, &b).unwrap();
+    let scene = dir.path().join("cells.mcap");
+    let st = Command::new(env!("CARGO_BIN_EXE_cells"))
+        .arg("analyze")
+        .args([&a, &b])
+        .arg("--out")
+        .arg(dir.path().join("an"))
+        .arg("--scene")
+        .arg(&scene)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(st.status.success(), "{err}");
+    assert!(!scene.exists(), "two runs do not share one scene file");
+    for run in ["first", "second"] {
+        let p = dir.path().join(format!("cells-{run}.mcap"));
+        assert!(RecordReader::open(&p).unwrap().messages(&[Topic::Scene]).count() > 0, "{} has no scene", p.display());
+        assert!(err.contains(&p.display().to_string()), "the log does not name {}: {err}", p.display());
+    }
+}

@@ -528,6 +528,19 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         "cells: {} run(s), {} frame(s), {} contact(s) analysed into {}",
         summary.runs.len(), frames, contacts, args.out.display()
     );
+    if let Some(base) = &args.scene {
+        // with several runs each has a scene file of its own (`scene::scene_path`): say where
+        let n = args.files.len();
+        let written: Vec<String> = args
+            .files
+            .iter()
+            .filter(|f| !summary.failed.iter().any(|x| &x.path == *f))
+            .map(|f| crate::scene::scene_path(base, &run_id(f), n).display().to_string())
+            .collect();
+        if !written.is_empty() {
+            eprintln!("cells: scene{} in {}", if written.len() > 1 { "s" } else { "" }, written.join(", "));
+        }
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     }
