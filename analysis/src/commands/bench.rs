@@ -18,7 +18,6 @@ use quadron::record::{RecordWriter, WriteOptions};
 use crate::bench::{from_discs, jittered_lattice, parse_discs};
 use crate::cli::BenchArgs;
 use crate::commands::analyze::{analyze_files, RunConfig};
-use crate::frame_analysis::StageTimes;
 
 /// Distinct packings cycled through the frames.
 const VARIANTS: u64 = 8;
@@ -153,10 +152,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let wall = t0.elapsed().as_secs_f64();
         let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
         let o = outcomes.into_iter().next().flatten().context("the benchmark run failed")?;
-        let mut times = StageTimes::default();
-        times.add(&o.times);
-        let stages: Vec<(&'static str, u64)> = times.stages().to_vec();
-        rounds.push((wall, cpu, stages));
+        rounds.push((wall, cpu, o.times.stages()));
         last = Some((summary, o));
     }
     let (summary, o) = last.context("no round ran")?;
@@ -164,8 +160,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let c = o.contacts as f64;
     let wall = median(rounds.iter().map(|r| r.0).collect());
     let cpu = rounds.iter().map(|r| r.1).collect::<Option<Vec<f64>>>().map(median);
-    let stage_ns: Vec<(String, f64)> = (0..rounds[0].2.len())
-        .map(|k| (rounds[0].2[k].0.to_string(), median(rounds.iter().map(|r| r.2[k].1 as f64).collect()) / c))
+    let stage_ns: Vec<(String, f64)> = rounds[0]
+        .2
+        .iter()
+        .enumerate()
+        .map(|(k, &(name, _))| (name.to_string(), median(rounds.iter().map(|r| r.2[k].1 as f64).collect()) / c))
         .collect();
     let total: f64 = stage_ns.iter().map(|x| x.1).sum();
     let (fastest, slowest) = rounds.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.0), b.max(r.0)));
