@@ -28,9 +28,6 @@ impl World {
             runaway |= p.runaway;
             overlap = overlap.max(p.max_overlap);
         }
-        for p in &self.pair_partials {
-            overlap = overlap.max(p.max_overlap);
-        }
         if bad || !overlap.is_finite() {
             return Err(self.unstable(Instability::NonFinite));
         }

@@ -37,8 +37,9 @@ use walls::{WallSlot, WallState};
 /// rarer rebuilds but more candidate pairs.
 pub const DEFAULT_SKIN_FRACTION: f64 = 0.2;
 
-/// Partial results of a block of pairs or of a thread's span of grains in the parallel loops:
-/// maxima and flags, which do not depend on how the work is cut (see [`spans`]).
+/// Partial results of a block of grains in the parallel loops (its kick and drift; its pairs
+/// as i, its wall contacts and its second kick): maxima and flags, which do not depend on how
+/// the work is cut (see [`spans`]).
 #[derive(Clone, Copy, Debug, Default)]
 struct BlockPartial {
     max_disp2: f64,
@@ -47,7 +48,7 @@ struct BlockPartial {
     runaway: bool,
     bad: bool,
     max_overlap: f64,
-    /// The block's or span's time in the last step's pair loop or gather [ns] (≥ 1), for
+    /// The block's time in the last step's force loop [ns] (≥ 1), for
     /// cutting the next step's loop into spans of equal time (see `spans::block_cuts`); it
     /// changes no result.
     cost: u32,
@@ -68,27 +69,31 @@ pub struct World {
     walls: WallState,
     wall_slots: Vec<[WallSlot; 4]>,
     /// Per grain, bit w set unless slot w of `wall_slots` is known to be empty (area and
-    /// history 0): the gather reads a grain's wall slots only where a bit is set, so that the
+    /// history 0): the force loop reads a grain's wall slots only where a bit is set, so that the
     /// ~190 bytes of slots of each of the many grains far from every wall are not loaded at
-    /// every step. Set for all walls wherever slots are written outside the gather.
+    /// every step. Set for all walls wherever slots are written outside the force loop.
     wall_held: Vec<u8>,
     servo: ServoParams,
     limits: StabilityLimits,
     threads: usize,
     /// The step threads (threads > 1).
     team: Option<team::Team>,
-    /// Per block of [`step::GRAIN_CHUNK`] grains (with step threads; on one thread only the
-    /// first is used, for all grains): the last step's partials of the kick–drift and gather
-    /// loops.
+    /// Per block of [`step::GRAIN_CHUNK`] grains: the last step's partials of the force loop
+    /// and, with step threads, of the kick–drift loop (on one thread that loop keeps its
+    /// partial in the first, for all grains).
     grain_partials: Vec<BlockPartial>,
     /// Per block of grains as in `grain_partials`: the grains in contact with a wall,
     /// ascending (for [`walls::wall_sums`]).
     wall_touching: Vec<Vec<u32>>,
-    pair_partials: Vec<BlockPartial>,
-    /// On one thread, the pair forces summed per grain by the pair loop itself
-    /// (Σ F, Σ τ in [`step`]'s order), so that the gather need not read them back pair by
-    /// pair; unused with a team of step threads.
+    /// Per grain, the pair forces Σ F, Σ τ summed by the force loop (in [`step`]'s order).
     pair_sums: Vec<[f64; 3]>,
+    /// The velocities v(t + Δt) and accelerations the force loop writes, while the pairs
+    /// still read the half-step velocities in `grains` (swapped in after the loop).
+    vel_next: Vec<[f64; 3]>,
+    acc_next: Vec<[f64; 3]>,
+    /// Per step thread t, copies of the pairs (i, j) with i before t's grains and j among them,
+    /// which t evaluates besides their owner (see [`step`]); thread 0 has none.
+    ghosts: Vec<Vec<neighbors::PairSlot>>,
 }
 
 impl std::fmt::Debug for World {
@@ -164,8 +169,10 @@ impl World {
             team,
             grain_partials: vec![BlockPartial::default(); grain_blocks],
             wall_touching: vec![Vec::new(); grain_blocks],
-            pair_partials: Vec::new(),
-            pair_sums: Vec::new(),
+            pair_sums: vec![[0.0; 3]; n],
+            vel_next: vec![[0.0; 3]; n],
+            acc_next: vec![[0.0; 3]; n],
+            ghosts: vec![Vec::new(); threads],
         };
         w.rebuild_neighbors();
         for p in &mut w.nl.pairs {
@@ -318,7 +325,5 @@ impl World {
             p[3] = s;
         }
         self.nl.rebuild(&self.grains);
-        let blocks = self.nl.pairs.len().div_ceil(step::PAIR_BLOCK).max(1);
-        self.pair_partials.resize(blocks, BlockPartial::default());
     }
 }

@@ -5,8 +5,8 @@
 //! s). Between rebuilds every grain moves less than s/2, so a pair not on the list cannot touch.
 //! The list is sorted by (i, j); each entry carries the contact history (Cundall–Strack spring,
 //! previous overlap area), which a rebuild carries over by merging the old and new sorted lists.
-//! A CSR incidence table (grain → its pair entries, in list order) lets the force gather run in
-//! parallel over grains with a fixed summation order, hence bit-identical for any thread count.
+//! A CSR incidence table (grain → its pair entries, in list order) and the start of each grain's
+//! run of pairs as i let the force loop cut the list by grains (see [`super::step`]).
 
 use super::grains::Grains;
 use crate::geometry::overlap::NearestHints;
@@ -54,11 +54,13 @@ pub struct PairSlot {
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList {
     pub pairs: Vec<PairSlot>,
-    /// Per pair, the last step's force by i on j and the torques on i and j:
-    /// [F_x, F_y, τ_i, τ_j] [N, N, N m, N m] (kept apart from the slots: the gather reads only
-    /// these 32 bytes per pair). Written with step threads only: on one thread the pair loop
-    /// sums the forces per grain itself and these stay zero.
-    pub results: Vec<[f64; 4]>,
+    /// Pairs of grain g as their i: `pairs[i_start[g]..i_start[g + 1]]` (the list is sorted by
+    /// i), length n + 1.
+    pub i_start: Vec<u32>,
+    /// Per grain g, the smallest i of the pairs (i, g), g as their j (`u32::MAX` if none): with
+    /// step threads, a thread owning grains a.. needs the pairs (i < a, g) of its grains as
+    /// ghosts (see [`super::step`]), and this tells which grains have any.
+    pub lowest: Vec<u32>,
     /// Pair entries of grain g: `adj[adj_start[g]..adj_start[g + 1]]`, each `pair << 1 | role`
     /// with role 0 if g is the pair's i, 1 if it is j.
     pub adj_start: Vec<u32>,
@@ -101,6 +103,8 @@ impl NeighborList {
         if n == 0 {
             self.adj_start = vec![0];
             self.adj.clear();
+            self.i_start = vec![0];
+            self.lowest.clear();
             return;
         }
         let rmax = g.max_radius();
@@ -194,8 +198,18 @@ impl NeighborList {
                 self.pairs.push(slot);
             }
         }
-        self.results.clear();
-        self.results.resize(self.pairs.len(), [0.0; 4]);
+        self.i_start.clear();
+        self.i_start.resize(n + 1, 0);
+        self.lowest.clear();
+        self.lowest.resize(n, u32::MAX);
+        for p in &self.pairs {
+            self.i_start[p.i as usize + 1] += 1;
+            let low = &mut self.lowest[p.j as usize];
+            *low = (*low).min(p.i);
+        }
+        for k in 0..n {
+            self.i_start[k + 1] += self.i_start[k];
+        }
         // CSR incidence in list order
         self.adj_start.clear();
         self.adj_start.resize(n + 1, 0);
@@ -273,6 +287,18 @@ mod tests {
                 let who = if e & 1 == 0 { p.i } else { p.j };
                 assert_eq!(who as usize, g_id);
             }
+            // the pairs (i, g) come first in g's entries, by ascending i (the ghosts of the
+            // force loop are read off them), the first with the smallest i, `lowest`
+            let entries = &nl.adj[nl.adj_start[g_id] as usize..nl.adj_start[g_id + 1] as usize];
+            let as_j: Vec<u32> = entries.iter().take_while(|&&e| e & 1 == 1).map(|&e| nl.pairs[(e >> 1) as usize].i).collect();
+            assert!(entries[as_j.len()..].iter().all(|&e| e & 1 == 0));
+            assert!(as_j.windows(2).all(|w| w[0] < w[1]));
+            assert_eq!(nl.lowest[g_id], as_j.first().copied().unwrap_or(u32::MAX));
+            // the pairs of g as i
+            let own = &nl.pairs[nl.i_start[g_id] as usize..nl.i_start[g_id + 1] as usize];
+            assert!(own.iter().all(|p| p.i as usize == g_id));
+            assert_eq!(own.len(), entries.len() - as_j.len());
         }
+        assert_eq!(nl.i_start[g.len()] as usize, nl.pairs.len());
     }
 }

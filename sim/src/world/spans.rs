@@ -1,17 +1,17 @@
 //! How the work of a step is cut among the threads of the world's [`Team`](super::team::Team).
 //!
-//! Every parallel loop of a step runs over blocks: of [`PAIR_BLOCK`](super::step::PAIR_BLOCK)
-//! pairs (pair forces) or of [`GRAIN_CHUNK`](super::step::GRAIN_CHUNK) grains (kick and drift,
-//! gather). Each thread owns one contiguous range of blocks, cut by `block_cuts` to equal
-//! measured time, the same from step to step, so that each thread keeps integrating,
-//! evaluating and gathering the same grains and pairs and finds them in its own cache; what a
-//! thread has left of its range when another is done, the other takes
-//! ([`Team::for_each_owned`](super::team::Team::for_each_owned)). The kick–drift loop uses the
-//! gather's cut, so that a thread drifts the grains it gathered. None of this changes a result:
-//! the per-grain and per-pair work does not depend on the thread, the per-block partials are
-//! maxima and flags (independent of order), and the sums over grains (the wall forces,
-//! [`super::walls::wall_sums`]) and over pairs (per grain, in list order) run in a fixed order
-//! after the loops or inside one grain.
+//! Both parallel loops of a step run over blocks of [`GRAIN_CHUNK`](super::step::GRAIN_CHUNK)
+//! grains (kick and drift; the forces: a block's pairs as i, then its grains). Each thread owns
+//! one contiguous range of blocks, cut by `block_cuts` to equal time in the last step's force
+//! loop, so that each thread keeps integrating and evaluating the same grains and pairs and
+//! finds them in its own cache. In the kick–drift loop, what a thread has left of its range
+//! when another is done, the other takes
+//! ([`Team::for_each_owned`](super::team::Team::for_each_owned)); in the force loop a range
+//! stays with its thread, since its ghosts (see [`super::step`]) are taken for it. None of this
+//! changes a result: the per-grain and per-pair work does not depend on the thread, the
+//! per-block partials are maxima and flags (independent of order), and the sums over grains
+//! (the wall forces, [`super::walls::wall_sums`]) and over pairs (per grain, in list order) run
+//! in a fixed order after the loops or inside one grain.
 //!
 //! History:
 //! - Session 4: with blocks handed out one at a time (work stealing from one shared list),
@@ -34,7 +34,7 @@ use super::BlockPartial;
 /// Where the threads' ranges of blocks start and end in a loop: thread t owns blocks
 /// `cuts[t]..cuts[t + 1]` of `parts` (see [`Team::for_each_owned`](super::team::Team::for_each_owned)),
 /// ranges of about equal cost by the blocks' measured times in the last step (`cost`, of the
-/// pair loop or of the gather), so that the threads finish the loop together and each keeps
+/// force loop), so that the threads finish the loop together and each keeps
 /// the same blocks. At the first step, when no time is known, all blocks count the same.
 /// The cut changes no result (every block keeps its own partials, reduced in block order), so
 /// timing noise only moves work between the threads; what the cut misses, the threads even out

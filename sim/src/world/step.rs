@@ -5,11 +5,26 @@
 //! 1. walls: velocities from their controls (servo on the last forces), positions += v Δt;
 //! 2. half kick and drift: v ← v + a Δt/2, x ← x + v Δt, θ ← θ + ω Δt;
 //! 3. broad phase: rebuild the Verlet list if a grain moved more than skin/2 since the last one;
-//! 4. pair forces F(x(t+Δt), v(t+Δt/2)) in parallel, each pair writing only its own slot;
-//! 5. per grain, in parallel: gather the pair forces in the fixed CSR order, add the wall
-//!    contacts and gravity, a ← F/m, and the second half kick v ← v + a Δt/2. (On one thread
-//!    the pair loop adds each force to its grains' sums itself, in the same order, and the
-//!    gather reads the sums: the same bits, see `compute_forces`.)
+//! 4. pair forces F(x(t+Δt), v(t+Δt/2)), each added to its two grains' sums in list order;
+//! 5. per grain: the wall contacts and gravity, a ← F/m, and the second half kick
+//!    v ← v + a Δt/2.
+//!
+//! Steps 4 and 5 are one loop over blocks of [`GRAIN_CHUNK`] grains (`compute_forces`): a
+//! block's pairs as i (the list is sorted by i), then its grains, whose pairs have all been
+//! added by then (a later block's pairs (i, j > i) touch only later blocks). The second kick
+//! writes v(t+Δt) to a column of its own while the pairs read v(t+Δt/2), swapped in after the
+//! loop, so no grain's velocity changes while another block's pair may still read it.
+//!
+//! With step threads, thread t owns a range of grain blocks and the pairs with i among them, and
+//! adds to its own grains' sums only. A pair (i, j) with i before t's range and j in it is
+//! evaluated by both threads: by the owner of i, on the list's slot, and by t, on a copy taken
+//! before the loop (a *ghost*, evaluated first: in list order a grain's pairs (i, j) with the
+//! smallest i come first). Both evaluations start from the same slot and see the same grains, so
+//! they give the same force to the bit, and the copy is dropped. Each grain's sum thus adds the
+//! same terms in the same order as on one thread, and no thread waits for another within the
+//! loop, nor stores a pair force for another thread to read back. The ghosts are the pairs
+//! across the cut between two ranges: a few per cent of the list, since the grains are numbered
+//! row by row from the floor up (`protocol::generate`) and keep roughly that order.
 //!
 //! Velocity Verlet is symplectic and time reversible for conservative forces: with γ = 0 and
 //! μ = 0 the energy error stays bounded (O(Δt²), no drift; tested in `engine_collision`). The
@@ -19,28 +34,27 @@
 //! Determinism: the per-grain sums run over a fixed order (a grain's pairs in list order),
 //! the reductions over grains (wall forces, [`walls::wall_sums`]) run over fixed blocks of
 //! [`walls::GRAIN_BLOCK`] grains summed in block order after the loops, and the per-block
-//! partials are maxima and flags, so the result is bit-identical for any thread count, any
-//! cut of the work and any thread taking any block ([`spans`]).
+//! partials are maxima and flags, so the result is bit-identical for any thread count and any
+//! cut of the work ([`spans`]).
 //!
-//! The loops run on the world's [`Team`](super::team::Team) of step threads, which stay awake
-//! between the loops of a step (a general pool puts its idle workers to sleep and wakes them
-//! at every loop).
+//! A step has two parallel loops (kick–drift, forces), run on the world's
+//! [`Team`](super::team::Team) of step threads, which stay awake between them (a general pool
+//! puts its idle workers to sleep and wakes them at every loop). Until session 13 the pairs and
+//! the grains were two loops, the pair loop storing every force for a gather loop to read back
+//! grain by grain: one loop, one wait and ≈ 25 µs per step more on two threads (session 9's
+//! timers: gather 36 µs per thread against 25 µs for the whole gather on one thread).
 
 use super::pairs::compute_pair_certified;
 use super::spans;
 use super::walls::{self, wall_contact};
+use super::neighbors::PairSlot;
 use super::{BlockPartial, Instability, SimError, World};
 use crate::geometry::angle::wrap_angle;
 use crate::geometry::Scratch;
 use std::cell::RefCell;
 
-/// Pairs per block in the pair loop: the unit of the threads' ranges of pairs (see
-/// `spans::block_cuts`; it fixes no result). 64 rather than 256 since session 8: a pile of 150
-/// grains has only ~2 blocks of 256, and one thread got most of the pair work.
-pub const PAIR_BLOCK: usize = 64;
-
-/// Grains per block in the kick–drift and gather loops with step threads (the unit of the
-/// threads' ranges and of the work they take from each other, see
+/// Grains per block in the kick–drift and force loops (the unit of the threads' ranges, and in
+/// the kick–drift loop of the work they take from each other, see
 /// [`Team::for_each_owned`](super::team::Team::for_each_owned); it fixes no result).
 pub const GRAIN_CHUNK: usize = 64;
 
@@ -141,7 +155,7 @@ impl World {
         let travel = &mut self.nl.travel;
         match &self.team {
             Some(team) => {
-                // blocks of grains, each thread owning the blocks it gathered in the last step
+                // blocks of grains, each thread owning the blocks of its range in the last force loop
                 // (see `spans::block_cuts`)
                 let cuts = spans::block_cuts(parts, team.threads());
                 let gb = GRAIN_CHUNK;
@@ -177,75 +191,37 @@ impl World {
     pub(super) fn compute_forces(&mut self, dt: f64) {
         let h = 0.5 * dt;
         let params = self.params;
-        let grains = &self.grains;
-        let travel = &self.nl.travel;
-        // 4. pairs
-        type PairBlock<'a> = (
-            (&'a mut [super::neighbors::PairSlot], &'a mut [[f64; 4]]),
-            &'a mut BlockPartial,
-        );
-        let pair_work = |((block, res), part): PairBlock<'_>| {
-            SCRATCH.with(|s| {
-                let s = &mut *s.borrow_mut();
-                // the block's time, for the next step's cut (see `spans::block_cuts`)
-                let t0 = std::time::Instant::now();
-                let mut mx: f64 = 0.0;
-                for (slot, out) in block.iter_mut().zip(res.iter_mut()) {
-                    mx = mx.max(compute_pair_certified(slot, out, grains, travel, &params, dt, s));
+        let n = self.grains.len();
+        let gb = GRAIN_CHUNK;
+        let threads = self.team.as_ref().map_or(1, |t| t.threads());
+        // thread t owns the grains of blocks cuts[t]..cuts[t + 1], cut to equal time in the last
+        // step, and the pairs with i among them
+        let blocks = self.grain_partials.len();
+        let cuts = if threads > 1 { spans::block_cuts(&self.grain_partials, threads) } else { vec![0, blocks] };
+        let grain_cuts: Vec<usize> = cuts.iter().map(|&c| (c * gb).min(n)).collect();
+        let nl = &self.nl;
+        let pair_cuts: Vec<usize> = grain_cuts.iter().map(|&g| nl.i_start[g] as usize).collect();
+        // the ghosts: copies of the pairs (i, g) with g among thread t's grains and i before
+        // them, grain by grain in list order (taken before the loop, while no thread writes a
+        // slot)
+        for t in 1..threads {
+            let gh = &mut self.ghosts[t];
+            gh.clear();
+            let a = grain_cuts[t];
+            for g in a..grain_cuts[t + 1] {
+                if nl.lowest[g] as usize >= a {
+                    continue;
                 }
-                part.max_overlap = mx;
-                part.cost = (t0.elapsed().as_nanos() as u32).max(1);
-            })
-        };
-        let pairs = &mut self.nl.pairs;
-        let results = &mut self.nl.results;
-        let pparts = &mut self.pair_partials;
-        let pb = PAIR_BLOCK;
-        let sums = &mut self.pair_sums;
-        match &self.team {
-            Some(team) => {
-                let cuts = spans::block_cuts(pparts, self.threads);
-                let blocks: Vec<PairBlock<'_>> =
-                    pairs.chunks_mut(pb).zip(results.chunks_mut(pb)).zip(pparts.iter_mut()).collect();
-                team.for_each_owned(blocks, &cuts, pair_work)
-            }
-            None => {
-                // One thread: each pair adds its force straight to its two grains' sums,
-                // instead of storing it for the gather to read back. The gather adds a grain's
-                // pair entries in list order, starting from 0, and so does this loop, with the
-                // same operations (−1·F for grain i, +1·F for j), so the sums are the same to
-                // the bit. The pairs this loop leaves out (apart: zero force) add ±0 in the
-                // gather, which changes no sum (s + ±0 = s for s ≠ 0; +0 + ±0 = +0).
-                sums.clear();
-                sums.resize(grains.len(), [0.0; 3]);
-                SCRATCH.with(|s| {
-                    let s = &mut *s.borrow_mut();
-                    for (block, part) in pairs.chunks_mut(pb).zip(pparts.iter_mut()) {
-                        let mut mx: f64 = 0.0;
-                        for slot in block.iter_mut() {
-                            let mut out = [0.0; 4];
-                            mx = mx.max(compute_pair_certified(slot, &mut out, grains, travel, &params, dt, s));
-                            if slot.active {
-                                let si = &mut sums[slot.i as usize];
-                                si[0] += -1.0 * out[0];
-                                si[1] += -1.0 * out[1];
-                                si[2] += out[2];
-                                let sj = &mut sums[slot.j as usize];
-                                sj[0] += 1.0 * out[0];
-                                sj[1] += 1.0 * out[1];
-                                sj[2] += out[3];
-                            }
-                        }
-                        part.max_overlap = mx;
+                // g's entries start with its pairs as j, by ascending i
+                for &e in &nl.adj[nl.adj_start[g] as usize..nl.adj_start[g + 1] as usize] {
+                    let p = &nl.pairs[(e >> 1) as usize];
+                    if e & 1 == 0 || p.i as usize >= a {
+                        break;
                     }
-                })
+                    gh.push(*p);
+                }
             }
         }
-        // 5. gather, walls, gravity, second half kick
-        let direct = self.team.is_none().then_some(&self.pair_sums[..]);
-        let results = &self.nl.results;
-        let adj = &self.nl.adj;
-        let adj_start = &self.nl.adj_start;
         let offsets = [
             self.walls.offset(0),
             self.walls.offset(1),
@@ -255,142 +231,197 @@ impl World {
         let gravity = self.gravity;
         // |v|·Δt > f·r ⇔ |v|²·Δt² > f²·r²: no square root or division per grain
         let (dt2, step_limit2) = (dt * dt, self.limits.max_step_fraction * self.limits.max_step_fraction);
-        let g = &mut self.grains;
-        // shared read-only columns; `vel` and `acc` are borrowed exclusively below
-        let (pos_c, theta_c, radius_c, shape_c, shapes_c) =
-            (&g.pos, &g.theta, &g.radius, &g.shape, &g.shapes);
-        let (mass_c, inv_mass_c, inv_inertia_c, area_c) =
-            (&g.mass, &g.inv_mass, &g.inv_inertia, &g.area);
-        // a block of grains (its index), its columns and its partial
-        type GatherBlock<'a> = (
-            usize,
-            (
-                (&'a mut [[f64; 3]], &'a mut [[f64; 3]]),
-                ((&'a mut [[walls::WallSlot; 4]], &'a mut [u8]), (&'a mut BlockPartial, &'a mut Vec<u32>)),
-            ),
-        );
-        let gather = |(block, ((vel, acc), ((ws, held), (part, touching)))): GatherBlock<'_>| {
-            let base = block * GRAIN_CHUNK;
-            touching.clear();
-            // the block's time, for the next step's cut (see `spans::block_cuts`)
-            let t0 = std::time::Instant::now();
-            let mut out = BlockPartial::default();
-            for k in 0..vel.len() {
-                let gi = base + k;
-                let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
-                if let Some(sums) = direct {
-                    [fx, fy, tq] = sums[gi];
-                } else {
-                    for &e in &adj[adj_start[gi] as usize..adj_start[gi + 1] as usize] {
-                        // role 0 (grain i): −F and τ_i; role 1 (grain j): +F and τ_j. Selected
-                        // arithmetically, not by a branch (the roles alternate unpredictably);
-                        // x + (−1)·y is exactly x − y, so the sums are unchanged to the bit.
-                        let p = &results[(e >> 1) as usize];
-                        let role = (e & 1) as usize;
-                        let sign = [-1.0, 1.0][role];
-                        fx += sign * p[0];
-                        fy += sign * p[1];
-                        tq += p[2 + role];
+        let timed = threads > 1;
+        let g = &self.grains;
+        let travel = &self.nl.travel;
+        let i_start = &self.nl.i_start;
+        let work = |sp: Span<'_>| {
+            SCRATCH.with(|s| {
+                let s = &mut *s.borrow_mut();
+                let first = sp.first;
+                let end = first + sp.sums.len();
+                let p0 = i_start[first] as usize;
+                sp.sums.fill([0.0; 3]);
+                // the time of each block, for the next step's cut (see `spans::block_cuts`),
+                // read once between blocks; the first block's includes the ghosts
+                let mut clock = timed.then(std::time::Instant::now);
+                // the ghosts first: for each grain of the span, its pairs (i, g) with i before
+                // the span come first in list order
+                for slot in sp.ghosts.iter_mut() {
+                    let mut f = [0.0; 4];
+                    compute_pair_certified(slot, &mut f, g, travel, &params, dt, s);
+                    if slot.active {
+                        let sj = &mut sp.sums[slot.j as usize - first];
+                        sj[0] += 1.0 * f[0];
+                        sj[1] += 1.0 * f[1];
+                        sj[2] += f[3];
                     }
                 }
-                let pos = pos_c[gi];
-                let r = radius_c[gi];
-                let unit = &shapes_c[shape_c[gi] as usize];
-                let m = mass_c[gi];
-                // the grain's reach past each wall line (> 0: it may touch that wall); most
-                // grains touch none and hold no wall history, and skip the walls on one test
-                let reach = |w: usize| {
-                    let (nw, _) = walls::normal(w);
-                    pos[0] * nw[0] + pos[1] * nw[1] - offsets[w] + r
-                };
-                // (a NaN reach, which `max` would drop, keeps the walls: `<=` is false for it)
-                let far = (reach(0) <= 0.0) & (reach(1) <= 0.0) & (reach(2) <= 0.0) & (reach(3) <= 0.0);
-                let mut touches = false;
-                for w in 0..if far && held[k] == 0 { 0 } else { 4 } {
-                    let slot = &mut ws[k][w];
-                    let bit = 1u8 << w;
-                    if reach(w) <= 0.0 {
-                        // only a slot that may hold something is touched (see `wall_held`)
-                        if held[k] & bit != 0 {
-                            *slot = walls::WallSlot::default();
-                            held[k] &= !bit;
+                for (b, (part, touching)) in sp.blocks.clone().zip(sp.parts.iter_mut().zip(sp.touching.iter_mut())) {
+                    let (g0, g1) = (b * gb, ((b + 1) * gb).min(n));
+                    let mut out = BlockPartial::default();
+                    // 4. the pairs of the block's grains as i, in list order: −1·F and τ_i to
+                    // grain i, +1·F and τ_j to grain j (if it is the span's; a later span has
+                    // the pair as a ghost). Pairs found apart add nothing (their force is zero).
+                    for slot in &mut sp.pairs[i_start[g0] as usize - p0..i_start[g1] as usize - p0] {
+                        let mut f = [0.0; 4];
+                        out.max_overlap = out.max_overlap.max(compute_pair_certified(slot, &mut f, g, travel, &params, dt, s));
+                        if slot.active {
+                            let si = &mut sp.sums[slot.i as usize - first];
+                            si[0] += -1.0 * f[0];
+                            si[1] += -1.0 * f[1];
+                            si[2] += f[2];
+                            let j = slot.j as usize;
+                            if j < end {
+                                let sj = &mut sp.sums[j - first];
+                                sj[0] += 1.0 * f[0];
+                                sj[1] += 1.0 * f[1];
+                                sj[2] += f[3];
+                            }
                         }
-                        continue;
                     }
-                    held[k] |= bit;
-                    let (f, t) = wall_contact(
-                        slot,
-                        w,
-                        offsets[w],
-                        unit,
-                        pos,
-                        vel[k],
-                        theta_c[gi],
-                        r,
-                        m,
-                        &params,
-                        dt,
-                    );
-                    if slot.area > 0.0 {
-                        fx += f[0];
-                        fy += f[1];
-                        tq += t;
-                        out.max_overlap = out.max_overlap.max(slot.area / area_c[gi]);
-                        touches = true;
+                    // 5. the block's grains, whose pairs have all been added (a later block's
+                    // pairs have i, j > i in later blocks)
+                    touching.clear();
+                    let own = g0 - first..g1 - first;
+                    let columns = sp.sums[own.clone()].iter().zip(&mut sp.vel[own.clone()]).zip(&mut sp.acc[own.clone()]);
+                    let walls_of = sp.ws[own.clone()].iter_mut().zip(&mut sp.held[own]);
+                    for (gi, (((sum, vel), acc), (ws, held))) in (g0..g1).zip(columns.zip(walls_of)) {
+                        let [mut fx, mut fy, mut tq] = *sum;
+                        let pos = g.pos[gi];
+                        let r = g.radius[gi];
+                        let unit = &g.shapes[g.shape[gi] as usize];
+                        let m = g.mass[gi];
+                        // the half-step velocity
+                        let vh = g.vel[gi];
+                        // the grain's reach past each wall line (> 0: it may touch that wall);
+                        // most grains touch none and hold no wall history, and skip the walls on
+                        // one test
+                        let reach = |w: usize| {
+                            let (nw, _) = walls::normal(w);
+                            pos[0] * nw[0] + pos[1] * nw[1] - offsets[w] + r
+                        };
+                        // (a NaN reach, which `max` would drop, keeps the walls: `<=` is false
+                        // for it)
+                        let far = (reach(0) <= 0.0) & (reach(1) <= 0.0) & (reach(2) <= 0.0) & (reach(3) <= 0.0);
+                        let mut touches = false;
+                        for w in 0..if far && *held == 0 { 0 } else { 4 } {
+                            let slot = &mut ws[w];
+                            let bit = 1u8 << w;
+                            if reach(w) <= 0.0 {
+                                // only a slot that may hold something is touched (see `wall_held`)
+                                if *held & bit != 0 {
+                                    *slot = walls::WallSlot::default();
+                                    *held &= !bit;
+                                }
+                                continue;
+                            }
+                            *held |= bit;
+                            let (f, t) =
+                                wall_contact(slot, w, offsets[w], unit, pos, vh, g.theta[gi], r, m, &params, dt);
+                            if slot.area > 0.0 {
+                                fx += f[0];
+                                fy += f[1];
+                                tq += t;
+                                out.max_overlap = out.max_overlap.max(slot.area / g.area[gi]);
+                                touches = true;
+                            }
+                        }
+                        if touches {
+                            touching.push(gi as u32);
+                        }
+                        fy -= m * gravity;
+                        let a = [fx * g.inv_mass[gi], fy * g.inv_mass[gi], tq * g.inv_inertia[gi]];
+                        *acc = a;
+                        let v = [vh[0] + a[0] * h, vh[1] + a[1] * h, vh[2] + a[2] * h];
+                        *vel = v;
+                        let speed2 = v[0] * v[0] + v[1] * v[1];
+                        // the sum is finite only if every term is (or it overflows, at |a| ~ 1e308)
+                        out.bad |= !(speed2 + v[2] + a[0] + a[1] + a[2]).is_finite();
+                        out.runaway |= speed2 * dt2 > step_limit2 * (r * r);
                     }
+                    out.cost = 1;
+                    if let Some(t0) = clock {
+                        let now = std::time::Instant::now();
+                        out.cost = ((now - t0).as_nanos() as u32).max(1);
+                        clock = Some(now);
+                    }
+                    *part = out;
                 }
-                if touches {
-                    touching.push(gi as u32);
-                }
-                fy -= m * gravity;
-                let a = [
-                    fx * inv_mass_c[gi],
-                    fy * inv_mass_c[gi],
-                    tq * inv_inertia_c[gi],
-                ];
-                acc[k] = a;
-                let v = &mut vel[k];
-                v[0] += a[0] * h;
-                v[1] += a[1] * h;
-                v[2] += a[2] * h;
-                let speed2 = v[0] * v[0] + v[1] * v[1];
-                // the sum is finite only if every term is (or it overflows, at |a| ~ 1e308)
-                out.bad |= !(speed2 + v[2] + a[0] + a[1] + a[2]).is_finite();
-                out.runaway |= speed2 * dt2 > step_limit2 * (r * r);
-            }
-            out.cost = (t0.elapsed().as_nanos() as u32).max(1);
-            *part = out;
+            })
         };
-        let (vel, acc) = (&mut g.vel, &mut g.acc);
-        let ws = &mut self.wall_slots;
-        let held = &mut self.wall_held;
-        let parts = &mut self.grain_partials;
-        let touching = &mut self.wall_touching;
+        let mut ghosts = self.ghosts.iter_mut();
+        let mut pairs = split_at_bounds(&mut self.nl.pairs, &pair_cuts).into_iter();
+        let mut sums = split_at_bounds(&mut self.pair_sums, &grain_cuts).into_iter();
+        let mut vel = split_at_bounds(&mut self.vel_next, &grain_cuts).into_iter();
+        let mut acc = split_at_bounds(&mut self.acc_next, &grain_cuts).into_iter();
+        let mut ws = split_at_bounds(&mut self.wall_slots, &grain_cuts).into_iter();
+        let mut held = split_at_bounds(&mut self.wall_held, &grain_cuts).into_iter();
+        let mut parts = split_at_bounds(&mut self.grain_partials, &cuts).into_iter();
+        let mut touching = split_at_bounds(&mut self.wall_touching, &cuts).into_iter();
+        let mut spans = Vec::with_capacity(threads);
+        for t in 0..threads {
+            // (every iterator has one piece per thread)
+            let mut next = || {
+                Some(Span {
+                    first: grain_cuts[t],
+                    blocks: cuts[t]..cuts[t + 1],
+                    ghosts: ghosts.next()?,
+                    pairs: pairs.next()?,
+                    sums: sums.next()?,
+                    vel: vel.next()?,
+                    acc: acc.next()?,
+                    ws: ws.next()?,
+                    held: held.next()?,
+                    parts: parts.next()?,
+                    touching: touching.next()?,
+                })
+            };
+            spans.extend(next());
+        }
         match &self.team {
             Some(team) => {
-                let cuts = spans::block_cuts(parts, team.threads());
-                let gb = GRAIN_CHUNK;
-                let blocks: Vec<GatherBlock<'_>> = (0..)
-                    .zip(
-                        vel.chunks_mut(gb).zip(acc.chunks_mut(gb)).zip(
-                            ws.chunks_mut(gb)
-                                .zip(held.chunks_mut(gb))
-                                .zip(parts.iter_mut().zip(touching.iter_mut())),
-                        ),
-                    )
-                    .collect();
-                team.for_each_owned(blocks, &cuts, gather)
+                let owners: Vec<usize> = (0..=threads).collect();
+                team.for_each_owned(spans, &owners, work)
             }
-            None => gather((
-                0,
-                ((&mut vel[..], &mut acc[..]), ((&mut ws[..], &mut held[..]), (&mut parts[0], &mut touching[0]))),
-            )),
+            None => spans.into_iter().for_each(work),
         }
+        std::mem::swap(&mut self.grains.vel, &mut self.vel_next);
+        std::mem::swap(&mut self.grains.acc, &mut self.acc_next);
         let (force, stiff, count) = walls::wall_sums(&self.wall_slots, self.wall_touching.iter().flatten());
         self.walls.force = force;
         self.walls.stiffness = stiff;
         self.walls.contacts = count;
     }
+}
+
+/// One step thread's share of the force loop: its grains (blocks `blocks`, from grain `first`),
+/// their pairs as i, its ghosts, and the columns of those grains and blocks it writes.
+struct Span<'a> {
+    first: usize,
+    blocks: std::ops::Range<usize>,
+    ghosts: &'a mut [PairSlot],
+    pairs: &'a mut [PairSlot],
+    sums: &'a mut [[f64; 3]],
+    /// v(t + Δt) and the accelerations, written.
+    vel: &'a mut [[f64; 3]],
+    acc: &'a mut [[f64; 3]],
+    ws: &'a mut [[walls::WallSlot; 4]],
+    held: &'a mut [u8],
+    parts: &'a mut [BlockPartial],
+    touching: &'a mut [Vec<u32>],
+}
+
+/// `s` cut at `bounds` (from 0 to `s.len()`, not decreasing): the pieces
+/// `s[bounds[t]..bounds[t + 1]]`.
+fn split_at_bounds<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(bounds.len().saturating_sub(1));
+    for w in bounds.windows(2) {
+        let (head, tail) = std::mem::take(&mut s).split_at_mut(w[1] - w[0]);
+        out.push(head);
+        s = tail;
+    }
+    out
 }
 
 #[cfg(test)]
@@ -409,6 +440,55 @@ mod tests {
             threads,
         };
         World::new(cfg, &[grain(-0.0176, 0.0026), grain(0.0, 0.01), grain(0.01, 0.0024)]).unwrap()
+    }
+
+    /// A pile of `rows` × 40 hexagons in rows, each touching its neighbours (2.5 grain blocks
+    /// per row pair, so that a cut between the threads' ranges falls between touching rows).
+    fn rows_world(threads: usize, rows: usize) -> World {
+        let r = 2.5e-3;
+        let mut init = Vec::new();
+        for row in 0..rows {
+            for col in 0..40 {
+                let x = -0.1 + (col as f64 + 0.5 * (row % 2) as f64) * 1.9 * r;
+                let y = r + row as f64 * 1.7 * r;
+                init.push(GrainInit { sides: 6, radius: r, x, y, angle: 0.1 * (row * 40 + col) as f64 });
+            }
+        }
+        let cfg = WorldConfig {
+            params: MaterialParams::table_i(0.5),
+            dt: 2e-6,
+            gravity: 9.81,
+            walls: BoxWalls { left: -0.11, right: 0.11, bottom: 0.0, top: 0.2 },
+            threads,
+        };
+        World::new(cfg, &init).unwrap()
+    }
+
+    #[test]
+    fn ghost_pairs_give_the_one_thread_bits() {
+        let state = |w: &World| -> Vec<u64> {
+            let g = &w.grains;
+            g.pos.iter().flatten().chain(g.vel.iter().flatten()).chain(g.acc.iter().flatten()).map(|v| v.to_bits()).collect()
+        };
+        let steps = 300;
+        let mut one = rows_world(1, 6);
+        for _ in 0..steps {
+            one.step().unwrap();
+        }
+        for threads in [2, 3, 5] {
+            let mut w = rows_world(threads, 6);
+            let mut active_ghosts = 0;
+            for _ in 0..steps {
+                w.step().unwrap();
+                active_ghosts += w.ghosts.iter().flatten().filter(|p| p.active).count();
+            }
+            // the cuts fell between touching grains: ghosts in contact were evaluated
+            assert!(active_ghosts > 0, "{threads} threads: no ghost in contact");
+            assert!(w.ghosts[0].is_empty());
+            assert_eq!(state(&w), state(&one), "{threads} threads");
+            assert_eq!(w.nl.pairs, one.nl.pairs, "{threads} threads: pair slots");
+            assert_eq!(w.wall_slots, one.wall_slots, "{threads} threads: wall slots");
+        }
     }
 
     /// Step `w` through contacts with the left wall that open, close and reopen; with `all_held`

@@ -1,6 +1,6 @@
 //! A fixed team of step threads that stay awake between the parallel loops of a step.
 //!
-//! A step has three parallel loops (kick–drift, pairs, gather) of ~30–200 µs each on two
+//! A step has two parallel loops (kick–drift, forces) of ~20–130 µs each on two
 //! threads, with a few µs of serial work between them. A general pool (rayon) puts an idle
 //! worker to sleep after a few rounds of looking for work, and waking it costs a system call
 //! and a scheduler round trip at every loop. The team instead keeps its helper threads

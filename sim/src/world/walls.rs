@@ -214,10 +214,11 @@ pub fn wall_contact(
 pub const GRAIN_BLOCK: usize = 256;
 
 /// Total normal force Σ F_n \[N\], stiffness Σ Y·w/l [N/m] and contact count on each wall, from
-/// the wall slots after a gather, over the grains in contact with a wall (`touching`, ascending:
-/// the gather lists them). The sums run over blocks of [`GRAIN_BLOCK`] grains, each summed in
-/// grain order from 0 and added in block order: a fixed order, whatever the threads of the
-/// gather, and the order in which the gather summed them per block until session 8, so the bits
+/// the wall slots after the force loop, over the grains in contact with a wall (`touching`,
+/// ascending: the force loop lists them). The sums run over blocks of [`GRAIN_BLOCK`] grains,
+/// each summed in grain order from 0 and added in block order: a fixed order, whatever the
+/// threads of the loop, and the order in which the gather loop summed them per block until
+/// session 8, so the bits
 /// did not change (a block without a contact would add +0 to a sum of non-negative terms, which
 /// leaves it as it is). Reading only the listed grains keeps the serial part of the step short:
 /// scanning every grain's `wall_held` byte instead took ~2 % of the step on two threads (perf),
