@@ -82,6 +82,9 @@ pub struct World {
     /// and, with step threads, of the kick–drift loop (on one thread that loop keeps its
     /// partial in the first, for all grains).
     grain_partials: Vec<BlockPartial>,
+    /// With step threads, thread t's range of grain blocks in this step's loops:
+    /// `cuts[t]..cuts[t + 1]` ([`spans::sticky_cuts`]).
+    cuts: Vec<usize>,
     /// Per block of grains as in `grain_partials`: the grains in contact with a wall,
     /// ascending (for [`walls::wall_sums`]).
     wall_touching: Vec<Vec<u32>>,
@@ -94,6 +97,12 @@ pub struct World {
     /// Per step thread t, copies of the pairs (i, j) with i before t's grains and j among them,
     /// which t evaluates besides their owner (see [`step`]); thread 0 has none.
     ghosts: Vec<Vec<neighbors::PairSlot>>,
+    /// Per step thread, the list positions of its ghosts, and the list (its rebuild count) and
+    /// the cuts they were collected for.
+    ghost_ids: Vec<Vec<u32>>,
+    ghost_ids_for: Option<(u64, Vec<usize>)>,
+    /// This step's kick–drift loop has copied the ghosts (for the list of that time).
+    ghosts_copied: bool,
 }
 
 impl std::fmt::Debug for World {
@@ -168,11 +177,15 @@ impl World {
             threads,
             team,
             grain_partials: vec![BlockPartial::default(); grain_blocks],
+            cuts: spans::block_cuts(&vec![BlockPartial::default(); grain_blocks], threads),
             wall_touching: vec![Vec::new(); grain_blocks],
             pair_sums: vec![[0.0; 3]; n],
             vel_next: vec![[0.0; 3]; n],
             acc_next: vec![[0.0; 3]; n],
             ghosts: vec![Vec::new(); threads],
+            ghost_ids: vec![Vec::new(); threads],
+            ghost_ids_for: None,
+            ghosts_copied: false,
         };
         w.rebuild_neighbors();
         for p in &mut w.nl.pairs {

@@ -3,7 +3,7 @@
 //! Both parallel loops of a step run over blocks of [`GRAIN_CHUNK`](super::step::GRAIN_CHUNK)
 //! grains (kick and drift; the forces: a block's pairs as i, then its grains). Each thread owns
 //! one contiguous range of blocks, cut by `block_cuts` to equal time in the last step's force
-//! loop, so that each thread keeps integrating and evaluating the same grains and pairs and
+//! loop and moved only for a clearly better balance (`sticky_cuts`), so that each thread keeps integrating and evaluating the same grains and pairs and
 //! finds them in its own cache. In the kick–drift loop, what a thread has left of its range
 //! when another is done, the other takes
 //! ([`Team::for_each_owned`](super::team::Team::for_each_owned)); in the force loop a range
@@ -65,6 +65,43 @@ pub(super) fn block_cuts(parts: &[BlockPartial], threads: usize) -> Vec<usize> {
     cuts
 }
 
+/// How much better, as a share of the step's total cost, a new cut must balance the threads
+/// than the current one before [`sticky_cuts`] moves a range's end. Moving a block from one
+/// thread to the other moves its grains' and pairs' data between the cores' caches, and the
+/// best cut by the last step's times flips between neighbouring blocks from step to step
+/// (≈ 40 blocks of ≈ 2.5 % each on the 2500-grain bench piles; timing noise of the same size).
+pub(super) const STICKY: f64 = 0.02;
+
+/// The cuts of [`block_cuts`], except that a cut between two ranges stays where it was in
+/// `old` (the last step's cuts) unless the new one balances the costs better by more than
+/// [`STICKY`] of the total. `old` of another length or block count is ignored.
+pub(super) fn sticky_cuts(parts: &[BlockPartial], threads: usize, old: &[usize]) -> Vec<usize> {
+    let mut cuts = block_cuts(parts, threads);
+    if old.len() != cuts.len() || old.last() != cuts.last() {
+        return cuts;
+    }
+    let mut prefix = Vec::with_capacity(parts.len() + 1);
+    prefix.push(0u64);
+    for p in parts {
+        prefix.push(prefix[prefix.len() - 1] + p.cost.max(1) as u64);
+    }
+    let total = prefix[parts.len()];
+    let t = cuts.len() - 1;
+    let margin = (STICKY * total as f64) as u64;
+    for k in 1..t {
+        let goal = total * k as u64 / t as u64;
+        let miss = |c: usize| prefix[c].abs_diff(goal);
+        if miss(old[k]) <= miss(cuts[k]) + margin {
+            cuts[k] = old[k];
+        }
+    }
+    // (a kept cut and a moved neighbour must not cross)
+    for k in 1..=t {
+        cuts[k] = cuts[k].max(cuts[k - 1]);
+    }
+    cuts
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -84,5 +121,25 @@ mod tests {
         assert_eq!(block_cuts(&[], 2), vec![0, 0, 0]);
         // unknown costs (0) count the same
         assert_eq!(block_cuts(&vec![BlockPartial::default(); 10], 2), vec![0, 5, 10]);
+    }
+
+    #[test]
+    fn sticky_cuts_move_only_for_a_clearly_better_balance() {
+        // 40 blocks of cost 100 (total 4000, margin 80): the balanced cut is 20
+        let mut parts = vec![BlockPartial { cost: 100, ..Default::default() }; 40];
+        assert_eq!(sticky_cuts(&parts, 2, &[0, 20, 40]), vec![0, 20, 40]);
+        // a cut one block off misses by 100 > 0 + 80: it moves
+        assert_eq!(sticky_cuts(&parts, 2, &[0, 21, 40]), vec![0, 20, 40]);
+        // one block 30 % dearer (total 4030, goal 2015, margin 80): the best cut is still 20
+        // (miss 15); a cut kept at 19 misses by 85, not more than 80 worse: it stays
+        parts[5].cost = 130;
+        assert_eq!(block_cuts(&parts, 2), vec![0, 20, 40]);
+        assert_eq!(sticky_cuts(&parts, 2, &[0, 19, 40]), vec![0, 19, 40]);
+        // the cut of another world (other block count or threads) is not kept
+        assert_eq!(sticky_cuts(&parts, 2, &[0, 19, 39]), vec![0, 20, 40]);
+        assert_eq!(sticky_cuts(&parts, 3, &[0, 19, 40]), block_cuts(&parts, 3));
+        // three threads: cuts stay in order
+        let c = sticky_cuts(&parts, 3, &[0, 13, 27, 40]);
+        assert!(c.windows(2).all(|w| w[0] <= w[1]), "{c:?}");
     }
 }

@@ -70,6 +70,10 @@ impl World {
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         self.walls.advance(dt, &self.servo);
+        if let Some(team) = &self.team {
+            // this step's ranges of grain blocks, by the last force loop's times
+            self.cuts = spans::sticky_cuts(&self.grain_partials, team.threads(), &self.cuts);
+        }
         let (max_disp2, bad) = self.kick_drift();
         self.time += dt;
         self.steps += 1;
@@ -92,6 +96,9 @@ impl World {
     /// Steps 2 of the module docs; returns the largest squared displacement since the last
     /// rebuild and whether a non-finite value appeared.
     fn kick_drift(&mut self) -> (f64, bool) {
+        if self.team.is_some() {
+            self.collect_ghost_ids();
+        }
         let dt = self.dt;
         let h = 0.5 * dt;
         let g = &mut self.grains;
@@ -153,13 +160,14 @@ impl World {
         };
         let parts = &mut self.grain_partials;
         let travel = &mut self.nl.travel;
+        let pairs = &self.nl.pairs;
         match &self.team {
             Some(team) => {
-                // blocks of grains, each thread owning the blocks of its range in the last force loop
-                // (see `spans::block_cuts`)
-                let cuts = spans::block_cuts(parts, team.threads());
+                // blocks of grains, each thread owning the blocks of its range in the force loop
+                // (`World::cuts`), and before them its ghosts to copy for that loop
+                let cuts = &self.cuts;
                 let gb = GRAIN_CHUNK;
-                let blocks: Vec<Drift<'_>> = g
+                let mut blocks = g
                     .pos
                     .chunks_mut(gb)
                     .zip(g.theta.chunks_mut(gb))
@@ -169,9 +177,28 @@ impl World {
                         refp.chunks(gb)
                             .zip(parts.iter_mut())
                             .zip(travel.chunks_mut(gb).zip(radius.chunks(gb))),
-                    )
-                    .collect();
-                team.for_each_owned(blocks, &cuts, work)
+                    );
+                let mut items: Vec<DriftItem<'_, Drift<'_>>> = Vec::with_capacity(cuts[cuts.len() - 1] + cuts.len());
+                let mut item_cuts = Vec::with_capacity(cuts.len());
+                let copies = self.ghosts.iter_mut().zip(&self.ghost_ids);
+                for (t, (copy, ids)) in copies.enumerate() {
+                    item_cuts.push(items.len());
+                    if ids.is_empty() {
+                        copy.clear();
+                    } else {
+                        items.push(DriftItem::Ghosts(copy, ids));
+                    }
+                    items.extend(blocks.by_ref().take(cuts[t + 1] - cuts[t]).map(DriftItem::Block));
+                }
+                item_cuts.push(items.len());
+                team.for_each_owned(items, &item_cuts, |item| match item {
+                    DriftItem::Block(b) => work(b),
+                    DriftItem::Ghosts(copy, ids) => {
+                        copy.clear();
+                        copy.extend(ids.iter().map(|&p| pairs[p as usize]));
+                    }
+                });
+                self.ghosts_copied = true;
             }
             None => work((
                 (((&mut g.pos[..], &mut g.theta[..]), &mut g.vel[..]), &g.acc[..]),
@@ -194,34 +221,22 @@ impl World {
         let n = self.grains.len();
         let gb = GRAIN_CHUNK;
         let threads = self.team.as_ref().map_or(1, |t| t.threads());
-        // thread t owns the grains of blocks cuts[t]..cuts[t + 1], cut to equal time in the last
-        // step, and the pairs with i among them
+        // thread t owns the grains of blocks cuts[t]..cuts[t + 1] (`World::cuts`), and the pairs
+        // with i among them
         let blocks = self.grain_partials.len();
-        let cuts = if threads > 1 { spans::block_cuts(&self.grain_partials, threads) } else { vec![0, blocks] };
+        let cuts = if threads > 1 { self.cuts.clone() } else { vec![0, blocks] };
         let grain_cuts: Vec<usize> = cuts.iter().map(|&c| (c * gb).min(n)).collect();
-        let nl = &self.nl;
-        let pair_cuts: Vec<usize> = grain_cuts.iter().map(|&g| nl.i_start[g] as usize).collect();
-        // the ghosts: copies of the pairs (i, g) with g among thread t's grains and i before
-        // them, grain by grain in list order (taken before the loop, while no thread writes a
-        // slot)
-        for t in 1..threads {
-            let gh = &mut self.ghosts[t];
-            gh.clear();
-            let a = grain_cuts[t];
-            for g in a..grain_cuts[t + 1] {
-                if nl.lowest[g] as usize >= a {
-                    continue;
-                }
-                // g's entries start with its pairs as j, by ascending i
-                for &e in &nl.adj[nl.adj_start[g] as usize..nl.adj_start[g + 1] as usize] {
-                    let p = &nl.pairs[(e >> 1) as usize];
-                    if e & 1 == 0 || p.i as usize >= a {
-                        break;
-                    }
-                    gh.push(*p);
-                }
+        let pair_cuts: Vec<usize> = grain_cuts.iter().map(|&g| self.nl.i_start[g] as usize).collect();
+        // the ghosts, if this step's kick–drift loop has not copied them for this list (a
+        // rebuild in between) or there was none (forces only)
+        if threads > 1 && !(self.ghosts_copied && self.ghost_ids_current()) {
+            self.collect_ghost_ids();
+            for (copy, ids) in self.ghosts.iter_mut().zip(&self.ghost_ids) {
+                copy.clear();
+                copy.extend(ids.iter().map(|&p| self.nl.pairs[p as usize]));
             }
         }
+        self.ghosts_copied = false;
         let offsets = [
             self.walls.offset(0),
             self.walls.offset(1),
@@ -242,7 +257,7 @@ impl World {
                 let end = first + sp.sums.len();
                 let p0 = i_start[first] as usize;
                 sp.sums.fill([0.0; 3]);
-                // the time of each block, for the next step's cut (see `spans::block_cuts`),
+                // the time of each block, for the next step's cut (see `spans::sticky_cuts`),
                 // read once between blocks; the first block's includes the ghosts
                 let mut clock = timed.then(std::time::Instant::now);
                 // the ghosts first: for each grain of the span, its pairs (i, g) with i before
@@ -393,6 +408,50 @@ impl World {
         self.walls.stiffness = stiff;
         self.walls.contacts = count;
     }
+}
+
+impl World {
+    /// Whether `ghost_ids` were collected for this list and these cuts.
+    fn ghost_ids_current(&self) -> bool {
+        self.ghost_ids_for.as_ref().is_some_and(|(r, c)| *r == self.nl.rebuilds && *c == self.cuts)
+    }
+
+    /// The ghosts of each step thread t for this step's cuts: the pairs (i, g) with g among t's
+    /// grains and i before them, grain by grain in list order (a grain's entries in `adj` start
+    /// with its pairs as j, by ascending i). Collected again only when the list or the cuts
+    /// changed: the pairs across a cut are read from the slots the other thread writes.
+    fn collect_ghost_ids(&mut self) {
+        if self.ghost_ids_current() {
+            return;
+        }
+        let n = self.grains.len();
+        let nl = &self.nl;
+        for (t, ids) in self.ghost_ids.iter_mut().enumerate().skip(1) {
+            ids.clear();
+            let a = (self.cuts[t] * GRAIN_CHUNK).min(n);
+            let b = (self.cuts[t + 1] * GRAIN_CHUNK).min(n);
+            for g in a..b {
+                if nl.lowest[g] as usize >= a {
+                    continue;
+                }
+                for &e in &nl.adj[nl.adj_start[g] as usize..nl.adj_start[g + 1] as usize] {
+                    let p = e >> 1;
+                    if e & 1 == 0 || nl.pairs[p as usize].i as usize >= a {
+                        break;
+                    }
+                    ids.push(p);
+                }
+            }
+        }
+        self.ghost_ids_for = Some((self.nl.rebuilds, self.cuts.clone()));
+    }
+}
+
+/// An item of the kick–drift loop with step threads: a block of grains, or a thread's ghosts
+/// to copy for the force loop (the slots are not written in this loop).
+enum DriftItem<'a, B> {
+    Block(B),
+    Ghosts(&'a mut Vec<PairSlot>, &'a [u32]),
 }
 
 /// One step thread's share of the force loop: its grains (blocks `blocks`, from grain `first`),
