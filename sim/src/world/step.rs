@@ -18,7 +18,7 @@
 //! With step threads, thread t owns a range of grain blocks and the pairs with i among them, and
 //! adds to its own grains' sums only. A pair (i, j) with i before t's range and j in it is
 //! evaluated by both threads: by the owner of i, on the list's slot, and by t, on a copy taken
-//! before the loop (a *ghost*, evaluated first: in list order a grain's pairs (i, j) with the
+//! in the kick–drift loop, which writes no slot (a *ghost*, evaluated first: in list order a grain's pairs (i, j) with the
 //! smallest i come first). Both evaluations start from the same slot and see the same grains, so
 //! they give the same force to the bit, and the copy is dropped. Each grain's sum thus adds the
 //! same terms in the same order as on one thread, and no thread waits for another within the
@@ -488,21 +488,22 @@ mod tests {
     use super::super::{BoxWalls, GrainInit, MaterialParams, Wall, WorldConfig, ALL_WALLS_HELD};
     use super::*;
 
+    /// Hexagons of `init` under gravity in a box with `walls`, μ = 0.5.
+    fn world_of(threads: usize, walls: BoxWalls, init: &[GrainInit]) -> World {
+        let cfg = WorldConfig { params: MaterialParams::table_i(0.5), dt: 2e-6, gravity: 9.81, walls, threads };
+        World::new(cfg, init).unwrap()
+    }
+
     /// Three hexagons, the first pressed against the left wall and falling onto the floor.
     fn world(threads: usize) -> World {
         let grain = |x: f64, y: f64| GrainInit { sides: 6, radius: 2.5e-3, x, y, angle: 0.3 };
-        let cfg = WorldConfig {
-            params: MaterialParams::table_i(0.5),
-            dt: 2e-6,
-            gravity: 9.81,
-            walls: BoxWalls { left: -0.02, right: 0.02, bottom: 0.0, top: 0.1 },
-            threads,
-        };
-        World::new(cfg, &[grain(-0.0176, 0.0026), grain(0.0, 0.01), grain(0.01, 0.0024)]).unwrap()
+        let walls = BoxWalls { left: -0.02, right: 0.02, bottom: 0.0, top: 0.1 };
+        world_of(threads, walls, &[grain(-0.0176, 0.0026), grain(0.0, 0.01), grain(0.01, 0.0024)])
     }
 
-    /// A pile of `rows` × 40 hexagons in rows, each touching its neighbours (2.5 grain blocks
-    /// per row pair, so that a cut between the threads' ranges falls between touching rows).
+    /// A pile of `rows` rows of 40 hexagons, each touching its neighbours (six rows: 240 grains
+    /// in 3.75 blocks of 64, so that the cuts between the threads' ranges fall between touching
+    /// grains).
     fn rows_world(threads: usize, rows: usize) -> World {
         let r = 2.5e-3;
         let mut init = Vec::new();
@@ -513,14 +514,7 @@ mod tests {
                 init.push(GrainInit { sides: 6, radius: r, x, y, angle: 0.1 * (row * 40 + col) as f64 });
             }
         }
-        let cfg = WorldConfig {
-            params: MaterialParams::table_i(0.5),
-            dt: 2e-6,
-            gravity: 9.81,
-            walls: BoxWalls { left: -0.11, right: 0.11, bottom: 0.0, top: 0.2 },
-            threads,
-        };
-        World::new(cfg, &init).unwrap()
+        world_of(threads, BoxWalls { left: -0.11, right: 0.11, bottom: 0.0, top: 0.2 }, &init)
     }
 
     #[test]
