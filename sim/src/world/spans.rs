@@ -28,6 +28,11 @@
 //!   caches at every step (the caller took 30 µs for its half of the kick, the helper 21 µs).
 //! - Session 9: owned ranges that the threads take the ends of from each other; the waits
 //!   fell to 2–3 µs per loop.
+//! - Session 13: the pairs and the gather became one force loop over grain blocks
+//!   ([`super::step`]), whose ranges cannot be handed between threads (each carries its
+//!   ghosts); to keep them apart from the timing noise, a cut moves only when that balances
+//!   the last step's times better by more than `STICKY` (2 %). The best cut by one step's times had
+//!   flipped between two neighbouring blocks every few steps.
 
 use super::BlockPartial;
 
