@@ -90,10 +90,9 @@ pub struct World {
     wall_touching: Vec<Vec<u32>>,
     /// Per grain, the pair forces Σ F, Σ τ summed by the force loop (in [`step`]'s order).
     pair_sums: Vec<[f64; 3]>,
-    /// The velocities v(t + Δt) and accelerations the force loop writes, while the pairs
-    /// still read the half-step velocities in `grains` (swapped in after the loop).
+    /// The velocities v(t + Δt) the force loop writes, while the pairs still read the
+    /// half-step velocities in `grains` (swapped in after the loop).
     vel_next: Vec<[f64; 3]>,
-    acc_next: Vec<[f64; 3]>,
     /// Per step thread t, copies of the pairs (i, j) with i before t's grains and j among them,
     /// which t evaluates besides their owner (see [`step`]); thread 0 has none.
     ghosts: Vec<Vec<neighbors::PairSlot>>,
@@ -181,7 +180,6 @@ impl World {
             wall_touching: vec![Vec::new(); grain_blocks],
             pair_sums: vec![[0.0; 3]; n],
             vel_next: vec![[0.0; 3]; n],
-            acc_next: vec![[0.0; 3]; n],
             ghosts: vec![Vec::new(); threads],
             ghost_ids: vec![Vec::new(); threads],
             ghost_ids_for: None,

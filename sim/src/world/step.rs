@@ -247,6 +247,9 @@ impl World {
         // |v|·Δt > f·r ⇔ |v|²·Δt² > f²·r²: no square root or division per grain
         let (dt2, step_limit2) = (dt * dt, self.limits.max_step_fraction * self.limits.max_step_fraction);
         let timed = threads > 1;
+        // the accelerations are written in place, every grain's (the pairs do not read them):
+        // out of `grains` for the loop, which reads the rest of it
+        let mut acc_out = std::mem::take(&mut self.grains.acc);
         let g = &self.grains;
         let travel = &self.nl.travel;
         let i_start = &self.nl.i_start;
@@ -369,7 +372,7 @@ impl World {
         let mut pairs = split_at_bounds(&mut self.nl.pairs, &pair_cuts).into_iter();
         let mut sums = split_at_bounds(&mut self.pair_sums, &grain_cuts).into_iter();
         let mut vel = split_at_bounds(&mut self.vel_next, &grain_cuts).into_iter();
-        let mut acc = split_at_bounds(&mut self.acc_next, &grain_cuts).into_iter();
+        let mut acc = split_at_bounds(&mut acc_out, &grain_cuts).into_iter();
         let mut ws = split_at_bounds(&mut self.wall_slots, &grain_cuts).into_iter();
         let mut held = split_at_bounds(&mut self.wall_held, &grain_cuts).into_iter();
         let mut parts = split_at_bounds(&mut self.grain_partials, &cuts).into_iter();
@@ -402,7 +405,7 @@ impl World {
             None => spans.into_iter().for_each(work),
         }
         std::mem::swap(&mut self.grains.vel, &mut self.vel_next);
-        std::mem::swap(&mut self.grains.acc, &mut self.acc_next);
+        self.grains.acc = acc_out;
         let (force, stiff, count) = walls::wall_sums(&self.wall_slots, self.wall_touching.iter().flatten());
         self.walls.force = force;
         self.walls.stiffness = stiff;
@@ -462,7 +465,7 @@ struct Span<'a> {
     ghosts: &'a mut [PairSlot],
     pairs: &'a mut [PairSlot],
     sums: &'a mut [[f64; 3]],
-    /// v(t + Δt) and the accelerations, written.
+    /// v(t + Δt) (into `World::vel_next`) and the accelerations, written.
     vel: &'a mut [[f64; 3]],
     acc: &'a mut [[f64; 3]],
     ws: &'a mut [[walls::WallSlot; 4]],
