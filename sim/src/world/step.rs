@@ -193,10 +193,7 @@ impl World {
                 item_cuts.push(items.len());
                 team.for_each_owned(items, &item_cuts, |item| match item {
                     DriftItem::Block(b) => work(b),
-                    DriftItem::Ghosts(copy, ids) => {
-                        copy.clear();
-                        copy.extend(ids.iter().map(|&p| pairs[p as usize]));
-                    }
+                    DriftItem::Ghosts(copy, ids) => copy_ghosts(copy, ids, pairs),
                 });
                 self.ghosts_copied = true;
             }
@@ -221,22 +218,20 @@ impl World {
         let n = self.grains.len();
         let gb = GRAIN_CHUNK;
         let threads = self.team.as_ref().map_or(1, |t| t.threads());
-        // thread t owns the grains of blocks cuts[t]..cuts[t + 1] (`World::cuts`), and the pairs
-        // with i among them
-        let blocks = self.grain_partials.len();
-        let cuts = if threads > 1 { self.cuts.clone() } else { vec![0, blocks] };
-        let grain_cuts: Vec<usize> = cuts.iter().map(|&c| (c * gb).min(n)).collect();
-        let pair_cuts: Vec<usize> = grain_cuts.iter().map(|&g| self.nl.i_start[g] as usize).collect();
         // the ghosts, if this step's kick–drift loop has not copied them for this list (a
         // rebuild in between) or there was none (forces only)
         if threads > 1 && !(self.ghosts_copied && self.ghost_ids_current()) {
             self.collect_ghost_ids();
             for (copy, ids) in self.ghosts.iter_mut().zip(&self.ghost_ids) {
-                copy.clear();
-                copy.extend(ids.iter().map(|&p| self.nl.pairs[p as usize]));
+                copy_ghosts(copy, ids, &self.nl.pairs);
             }
         }
         self.ghosts_copied = false;
+        // thread t owns the grains of blocks cuts[t]..cuts[t + 1] (`World::cuts`; [0, blocks] on
+        // one thread), and the pairs with i among them
+        let cuts = &self.cuts;
+        let grain_cuts: Vec<usize> = cuts.iter().map(|&c| (c * gb).min(n)).collect();
+        let pair_cuts: Vec<usize> = grain_cuts.iter().map(|&g| self.nl.i_start[g] as usize).collect();
         let offsets = [
             self.walls.offset(0),
             self.walls.offset(1),
@@ -269,10 +264,7 @@ impl World {
                     let mut f = [0.0; 4];
                     compute_pair_certified(slot, &mut f, g, travel, &params, dt, s);
                     if slot.active {
-                        let sj = &mut sp.sums[slot.j as usize - first];
-                        sj[0] += 1.0 * f[0];
-                        sj[1] += 1.0 * f[1];
-                        sj[2] += f[3];
+                        add_as_j(&mut sp.sums[slot.j as usize - first], &f);
                     }
                 }
                 for (b, (part, touching)) in sp.blocks.clone().zip(sp.parts.iter_mut().zip(sp.touching.iter_mut())) {
@@ -285,16 +277,10 @@ impl World {
                         let mut f = [0.0; 4];
                         out.max_overlap = out.max_overlap.max(compute_pair_certified(slot, &mut f, g, travel, &params, dt, s));
                         if slot.active {
-                            let si = &mut sp.sums[slot.i as usize - first];
-                            si[0] += -1.0 * f[0];
-                            si[1] += -1.0 * f[1];
-                            si[2] += f[2];
+                            add_as_i(&mut sp.sums[slot.i as usize - first], &f);
                             let j = slot.j as usize;
                             if j < end {
-                                let sj = &mut sp.sums[j - first];
-                                sj[0] += 1.0 * f[0];
-                                sj[1] += 1.0 * f[1];
-                                sj[2] += f[3];
+                                add_as_j(&mut sp.sums[j - first], &f);
                             }
                         }
                     }
@@ -375,8 +361,8 @@ impl World {
         let mut acc = split_at_bounds(&mut acc_out, &grain_cuts).into_iter();
         let mut ws = split_at_bounds(&mut self.wall_slots, &grain_cuts).into_iter();
         let mut held = split_at_bounds(&mut self.wall_held, &grain_cuts).into_iter();
-        let mut parts = split_at_bounds(&mut self.grain_partials, &cuts).into_iter();
-        let mut touching = split_at_bounds(&mut self.wall_touching, &cuts).into_iter();
+        let mut parts = split_at_bounds(&mut self.grain_partials, cuts).into_iter();
+        let mut touching = split_at_bounds(&mut self.wall_touching, cuts).into_iter();
         let mut spans = Vec::with_capacity(threads);
         for t in 0..threads {
             // (every iterator has one piece per thread)
@@ -472,6 +458,29 @@ struct Span<'a> {
     held: &'a mut [u8],
     parts: &'a mut [BlockPartial],
     touching: &'a mut [Vec<u32>],
+}
+
+/// Add a pair's [F_x, F_y, τ_i, τ_j] (force by i on j) to grain i's sum: −1·F and τ_i
+/// (x + (−1)·y is exactly x − y).
+#[inline(always)]
+fn add_as_i(sum: &mut [f64; 3], f: &[f64; 4]) {
+    sum[0] += -1.0 * f[0];
+    sum[1] += -1.0 * f[1];
+    sum[2] += f[2];
+}
+
+/// Add a pair's [F_x, F_y, τ_i, τ_j] to grain j's sum: +1·F and τ_j.
+#[inline(always)]
+fn add_as_j(sum: &mut [f64; 3], f: &[f64; 4]) {
+    sum[0] += 1.0 * f[0];
+    sum[1] += 1.0 * f[1];
+    sum[2] += f[3];
+}
+
+/// A thread's ghosts: copies of the list's slots at `ids`.
+fn copy_ghosts(copy: &mut Vec<PairSlot>, ids: &[u32], pairs: &[PairSlot]) {
+    copy.clear();
+    copy.extend(ids.iter().map(|&p| pairs[p as usize]));
 }
 
 /// `s` cut at `bounds` (from 0 to `s.len()`, not decreasing): the pieces
