@@ -84,7 +84,8 @@ pub struct AnalyzeArgs {
     /// Recordings to analyse (in parallel).
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
-    /// Output directory (created if missing; existing tables are replaced).
+    /// Output directory (created if missing). Existing tables are replaced when the analysis
+    /// completes, and left as they were if it fails.
     #[arg(long)]
     pub out: PathBuf,
     /// Analyse every K-th recorded frame.

@@ -47,6 +47,10 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// A table whose rows could not all be written (the error was reported with the run that
+    /// met it); the table in place was left as it was.
+    #[error("{path} was not replaced: a write to it failed (see the run's error); the previous file is left as it was")]
+    Incomplete { path: std::path::PathBuf },
     /// Anything the record reader reports.
     #[error(transparent)]
     Record(#[from] quadron::Error),

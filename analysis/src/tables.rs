@@ -44,6 +44,7 @@
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{LazyLock, Mutex};
 
 use polars::prelude::*;
@@ -316,30 +317,63 @@ impl RunBuffers {
 }
 
 /// One Parquet file written batch by batch.
+///
+/// The rows go to a hidden file beside the table (`.<table>.parquet.partial`), which
+/// [`Sinks::commit`] renames over `<table>.parquet` once every table of the call is complete.
+/// So a failed or killed analysis leaves the previous tables as they were, a reader never
+/// sees a half-written table, and an existing table is not truncated while the workers wait
+/// for it (truncating a large file blocks on the file system's journal: 4–20 ms here for the
+/// 74 MB cells.parquet of the bench file, with a worker idle behind the writer's lock).
 pub struct ParquetSink {
     path: PathBuf,
+    partial: PathBuf,
     table: &'static str,
     writer: Mutex<Option<polars::io::parquet::write::BatchedWriter<BufWriter<File>>>>,
+    /// True once a write failed: the partial file is then incomplete and is never committed.
+    broken: AtomicBool,
+    /// True once the file was created (it has the schema and maybe rows).
+    created: AtomicBool,
 }
 
 impl ParquetSink {
-    /// Create (truncate) `dir/<table>.parquet`; the schema is taken from the first batch.
+    /// A sink for `dir/<table>.parquet`; nothing is created before the first batch.
     pub fn new(dir: &Path, table: &'static str) -> Self {
-        ParquetSink { path: dir.join(format!("{table}.parquet")), table, writer: Mutex::new(None) }
+        ParquetSink {
+            path: dir.join(format!("{table}.parquet")),
+            partial: dir.join(format!(".{table}.parquet.partial")),
+            table,
+            writer: Mutex::new(None),
+            broken: AtomicBool::new(false),
+            created: AtomicBool::new(false),
+        }
     }
 
-    /// Path of the file.
+    /// Path of the table.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Path the rows are written to until [`Sinks::commit`].
+    pub fn partial_path(&self) -> &Path {
+        &self.partial
     }
 
     /// Write buffered pages as one row group (none if they hold no row; the file is still
     /// created with the schema).
     fn write_pages(&self, p: &mut PendingPages) -> Result<()> {
+        let r = self.try_write_pages(p);
+        if r.is_err() {
+            self.broken.store(true, Ordering::Relaxed);
+        }
+        r
+    }
+
+    fn try_write_pages(&self, p: &mut PendingPages) -> Result<()> {
         let Some(schema) = p.schema.clone() else { return Ok(()) };
         let mut guard = self.writer.lock().expect("parquet writer poisoned");
         if guard.is_none() {
             *guard = Some(self.create(&schema)?);
+            self.created.store(true, Ordering::Relaxed);
         }
         if p.rows > 0 {
             guard.as_mut().unwrap().write_row_group(p.rows as u64, &p.columns).map_err(perr(self.table))?;
@@ -350,7 +384,7 @@ impl ParquetSink {
     }
 
     fn create(&self, schema: &Schema) -> Result<polars::io::parquet::write::BatchedWriter<BufWriter<File>>> {
-        let file = File::create(&self.path).map_err(|source| Error::Io { path: self.path.clone(), source })?;
+        let file = File::create(&self.partial).map_err(|source| Error::Io { path: self.partial.clone(), source })?;
         // Buffered: the writer emits each page header field by field (a write() each).
         // The footer write flushes the buffer and reports its errors.
         ParquetWriter::new(BufWriter::with_capacity(1 << 20, file))
@@ -361,12 +395,44 @@ impl ParquetSink {
             .map_err(perr(self.table))
     }
 
-    /// Finish the file (footer). A sink that never saw a batch writes nothing.
-    pub fn finish(&self) -> Result<()> {
+    /// Finish the partial file (footer). A sink that never saw a batch writes nothing.
+    fn finish(&self) -> Result<()> {
         if let Some(w) = self.writer.lock().expect("parquet writer poisoned").take() {
-            w.finish().map_err(perr(self.table))?;
+            let r = w.finish().map(drop).map_err(perr(self.table));
+            if r.is_err() {
+                self.broken.store(true, Ordering::Relaxed);
+            }
+            r?;
+        }
+        if self.broken.load(Ordering::Relaxed) {
+            return Err(Error::Incomplete { path: self.path.clone() });
         }
         Ok(())
+    }
+
+    /// Move the finished partial file into the table's place. The old table is removed first,
+    /// so the rename never replaces a file: ext4 writes a file renamed over another one back to
+    /// disk at once (its `auto_da_alloc` safeguard), ≈ 10 ms of CPU for the bench file's
+    /// cells.parquet, with the other workers done and idle. Between the two calls the new
+    /// table is complete under its partial name.
+    fn commit(&self) -> Result<()> {
+        if self.created.load(Ordering::Relaxed) {
+            let io = |source| Error::Io { path: self.path.clone(), source };
+            match std::fs::remove_file(&self.path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(e)),
+                _ => {}
+            }
+            std::fs::rename(&self.partial, &self.path).map_err(io)?;
+        }
+        Ok(())
+    }
+
+    /// Remove the partial file (after a failure; the table in place is left as it was).
+    fn discard(&self) {
+        drop(self.writer.lock().map(|mut w| w.take()));
+        if self.created.load(Ordering::Relaxed) {
+            let _ = std::fs::remove_file(&self.partial);
+        }
     }
 }
 
@@ -397,11 +463,23 @@ impl Sinks {
         Ok(())
     }
 
-    /// Finish all files.
-    pub fn finish(&self) -> Result<()> {
-        self.cells.finish()?;
-        self.frames.finish()?;
-        self.grains.finish()
+    /// Finish all three files, then rename each over its table. If a file cannot be finished
+    /// (a write to it failed), no table is replaced: the partial files are removed and the
+    /// tables in place are left as they were.
+    pub fn commit(&self) -> Result<()> {
+        let all = [&self.cells, &self.frames, &self.grains];
+        let done = all.iter().try_for_each(|s| s.finish()).and_then(|()| all.iter().try_for_each(|s| s.commit()));
+        if done.is_err() {
+            self.discard();
+        }
+        done
+    }
+
+    /// Remove the partial files (the analysis failed; the tables in place are left as they were).
+    pub fn discard(&self) {
+        for s in [&self.cells, &self.frames, &self.grains] {
+            s.discard();
+        }
     }
 }
 

@@ -175,7 +175,8 @@ fn a_table_write_failure_mid_run_stops_the_run_with_its_error() {
     write(&p, &run_msg(), &frames(420));
     let out = dir.path().join("o");
     std::fs::create_dir_all(&out).unwrap();
-    std::os::unix::fs::symlink("/dev/full", out.join("cells.parquet")).unwrap();
+    // the rows go to a partial file first (`ParquetSink`), renamed over cells.parquet at the end
+    std::os::unix::fs::symlink("/dev/full", out.join(".cells.parquet.partial")).unwrap();
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
@@ -191,4 +192,40 @@ fn a_table_write_failure_mid_run_stops_the_run_with_its_error() {
         Err(e) => e,
     };
     assert!(e.contains("cells"), "{e}");
+}
+
+/// An analysis that fails leaves the tables of the previous one as they were (the rows go to
+/// partial files, renamed into place only when all tables are complete), and no partial file
+/// is left behind, whether the analysis failed or succeeded.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_failed_analysis_leaves_the_previous_tables_as_they_were() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("long.mcap");
+    write(&p, &run_msg(), &frames(420));
+    let out = dir.path().join("o");
+    analyze_files(&[p.clone()], &out, &cfg(), false).unwrap();
+    let tables = ["cells.parquet", "frames.parquet", "grains.parquet", "summary.json"];
+    let before: Vec<Vec<u8>> = tables.iter().map(|t| std::fs::read(out.join(t)).unwrap()).collect();
+    let hidden = |out: &Path| -> Vec<String> {
+        std::fs::read_dir(out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with('.')).collect()
+    };
+    assert!(hidden(&out).is_empty(), "{:?}", hidden(&out));
+    // the second analysis cannot write cells.parquet's rows
+    std::os::unix::fs::symlink("/dev/full", out.join(".cells.parquet.partial")).unwrap();
+    let failed = match analyze_files(&[p.clone()], &out, &cfg(), false) {
+        Ok((s, _)) => !s.failed.is_empty(),
+        Err(e) => format!("{e:#}").contains("cells"),
+    };
+    assert!(failed, "the write failure must be reported");
+    for (t, b) in tables.iter().zip(&before) {
+        assert!(std::fs::read(out.join(t)).unwrap() == *b, "{t} changed after a failed analysis");
+    }
+    assert!(hidden(&out).is_empty(), "{:?}", hidden(&out));
+    // a third one, with nothing in its way, replaces them (the same input: the same bytes)
+    analyze_files(&[p], &out, &cfg(), false).unwrap();
+    for (t, b) in tables.iter().zip(&before) {
+        assert!(std::fs::read(out.join(t)).unwrap() == *b, "{t}");
+    }
+    assert!(hidden(&out).is_empty(), "{:?}", hidden(&out));
 }

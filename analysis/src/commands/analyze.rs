@@ -462,7 +462,9 @@ pub struct FailedRun {
     pub error: String,
 }
 
-/// Analyse all files into `out`; returns the summary and the outcomes.
+/// Analyse all files into `out`; returns the summary and the outcomes. The tables and
+/// summary.json are written under hidden partial names and renamed into place at the end
+/// ([`Sinks::commit`]); on an error the files in place are left as they were.
 pub fn analyze_files(files: &[PathBuf], out: &Path, cfg: &RunConfig, progress: bool) -> anyhow::Result<(Summary, Vec<Option<RunOutcome>>)> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let sinks = Sinks::new(out);
@@ -482,7 +484,6 @@ pub fn analyze_files(files: &[PathBuf], out: &Path, cfg: &RunConfig, progress: b
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    sinks.finish()?;
     let mut summary = Summary { runs: Vec::new(), failed: Vec::new() };
     let mut kept = Vec::new();
     for (p, o) in files.iter().zip(outcomes) {
@@ -502,9 +503,20 @@ pub fn analyze_files(files: &[PathBuf], out: &Path, cfg: &RunConfig, progress: b
             }
         }
     }
+    // summary.json beside the tables, replaced with them (a partial file first, as the tables)
     let path = out.join("summary.json");
+    let partial = out.join(".summary.json.partial");
     let text = serde_json::to_string_pretty(&summary)?;
-    std::fs::write(&path, &text).with_context(|| format!("cannot write {}", path.display()))?;
+    if let Err(e) = std::fs::write(&partial, &text) {
+        sinks.discard();
+        let _ = std::fs::remove_file(&partial);
+        return Err(e).with_context(|| format!("cannot write {}", partial.display()));
+    }
+    if let Err(e) = sinks.commit() {
+        let _ = std::fs::remove_file(&partial);
+        return Err(e.into());
+    }
+    std::fs::rename(&partial, &path).with_context(|| format!("cannot write {}", path.display()))?;
     Ok((summary, kept))
 }
 

@@ -5,7 +5,7 @@
 //! It builds a few distinct packings ([`crate::bench::jittered_lattice`], or discs from
 //! `--packing FILE`), writes `--frames` frames of them to an MCAP through the root crate's
 //! `RecordWriter` (zstd as `sim` records, or `--compression`; not timed), then times `cells analyze` on that file
-//! (wall clock, all worker threads), `--rounds` times. Stage times are CPU time summed over
+//! (wall clock, all worker threads), `--rounds` times, each time into an empty folder. Stage times are CPU time summed over
 //! threads (thread CPU clocks, [`crate::cpu_clock`]). With several rounds every figure is the
 //! median over the rounds, taken figure by figure.
 
@@ -146,6 +146,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let mut rounds = Vec::new();
     let mut last = None;
     for _ in 0..args.rounds {
+        // every round analyses into an empty folder, as a first analysis does: the previous
+        // round's tables are removed here, untimed (replacing them would add the file system's
+        // cost of dropping ≈ 90 MB of page cache to the round)
+        match std::fs::remove_dir_all(&out) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).with_context(|| format!("cannot remove {}", out.display())),
+            _ => {}
+        }
         let cpu0 = process_cpu_seconds();
         let t0 = Instant::now();
         let (summary, outcomes) = pool.install(|| analyze_files(&[mcap.clone()], &out, &cfg, false))?;
