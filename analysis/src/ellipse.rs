@@ -28,6 +28,7 @@
 //! Both estimates recover an ellipse exactly from points spread evenly on it; the fallback share
 //! is highest for k = 4 (see the `flags` column).
 
+use crate::atan2::atan2;
 use crate::cells::{ELLIPSE_FALLBACK, NO_ELLIPSE};
 use crate::stress::wrap_deg;
 
@@ -100,7 +101,7 @@ pub fn fit<T: Copy + Into<f64>>(xs: &[T], ys: &[T], cx: f64, cy: f64) -> Ellipse
     let (lmin, lmax) = (u - rr, u + rr);
     if well && lmin > 0.0 && lmin.is_finite() {
         // eigenvector of λ_max at angle φ = ½ atan2(2w, 2v); the major axis is at φ + 90°
-        let phi = if rr == 0.0 { -90.0 } else { 0.5 * w.atan2(v).to_degrees() };
+        let phi = if rr == 0.0 { -90.0 } else { 0.5 * atan2(w, v).to_degrees() };
         return Ellipse {
             alpha: (lmax / lmin).sqrt(),
             theta_deg: wrap_deg(phi + 90.0),
@@ -118,7 +119,7 @@ pub fn fit<T: Copy + Into<f64>>(xs: &[T], ys: &[T], cx: f64, cy: f64) -> Ellipse
     if !(m2 > 1e-12 * m1) {
         return Ellipse::NONE;
     }
-    let theta = if r == 0.0 { 0.0 } else { 0.5 * (2.0 * sxy).atan2(sxx - syy).to_degrees() };
+    let theta = if r == 0.0 { 0.0 } else { 0.5 * atan2(2.0 * sxy, sxx - syy).to_degrees() };
     Ellipse {
         alpha: (m1 / m2).sqrt(),
         theta_deg: wrap_deg(theta),

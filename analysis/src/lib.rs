@@ -32,6 +32,7 @@ pub mod union_find;
 pub mod network;
 pub mod cells;
 pub mod quadrons;
+pub mod atan2;
 pub mod stress;
 pub mod ellipse;
 pub mod orientation;

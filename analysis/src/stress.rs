@@ -127,7 +127,7 @@ pub fn principal(s: [f64; 3]) -> Principal {
     let d = 0.5 * (xx - yy);
     let r = (d * d + xy * xy).sqrt();
     let (s1, s2) = (c + r, c - r);
-    let theta = if r == 0.0 { 0.0 } else { 0.5 * (2.0 * xy).atan2(xx - yy) };
+    let theta = if r == 0.0 { 0.0 } else { 0.5 * crate::atan2::atan2(2.0 * xy, xx - yy) };
     Principal { s1, s2, p: c, h: r / c, ratio: s1 / s2, theta_deg: wrap_deg(theta.to_degrees()) }
 }
 
