@@ -303,6 +303,9 @@ impl SimplicityScratch {
         self.pts.extend(walk.iter().map(|&e| [net.px[e as usize], net.py[e as usize]]));
         self.pts.push(self.pts[0]);
         let p = &self.pts;
+        if clearly_convex(p) {
+            return 0;
+        }
         for a in 0..k {
             // the segment before a (k − 1 → 0 for a = 0) is adjacent, so b stops short of it
             let end = if a == 0 { k - 1 } else { k };
@@ -314,6 +317,42 @@ impl SimplicityScratch {
         }
         0
     }
+}
+
+/// True if the closed polygon `p` (first point repeated at the end) is convex and simple with
+/// a margin that rounding cannot fake, so that no two of its sides cross or touch: the O(k)
+/// test the simplicity test tries before its O(k²) one over all pairs of sides.
+///
+/// Every turn must be to the left with |sin| > 1e-9 (the cross product of the two sides
+/// against their lengths; rounding errors are ~1e-16 of it), and the sides' x-direction must
+/// change sign at most twice. A polygon whose turns are all to the left turns through 2πw in
+/// all, w its turning number; for w = 1 it is convex and simple, and each further turn adds
+/// two sign changes of the x-direction (a pentagram: w = 2, four). Two sides of a strictly
+/// convex polygon that are not neighbours lie strictly apart, each vertex lying left of every
+/// side's line by at least the smaller turn at that side's ends, so [`segments_cross`] finds
+/// no crossing or touching pair either: the fast path never changes a flag.
+fn clearly_convex(p: &[[f64; 2]]) -> bool {
+    let k = p.len() - 1;
+    let side = |a: usize| [p[a + 1][0] - p[a][0], p[a + 1][1] - p[a][1]];
+    let mut prev = side(k - 1);
+    let mut flips = 0u32;
+    let mut last_dx = prev[0];
+    for a in 0..k {
+        let d = side(a);
+        let cross = prev[0] * d[1] - prev[1] * d[0];
+        let norms = (prev[0] * prev[0] + prev[1] * prev[1]) * (d[0] * d[0] + d[1] * d[1]);
+        if !(cross > 0.0 && cross * cross > 1e-18 * norms) {
+            return false;
+        }
+        if d[0] != 0.0 {
+            if last_dx != 0.0 && (d[0] > 0.0) != (last_dx > 0.0) {
+                flips += 1;
+            }
+            last_dx = d[0];
+        }
+        prev = d;
+    }
+    flips <= 2
 }
 
 /// True if segments ab and cd intersect (touching counts). Inlined into the simplicity test,
@@ -371,6 +410,82 @@ mod tests {
             px: pts.iter().map(|p| p[0]).collect(),
             py: pts.iter().map(|p| p[1]).collect(),
             ..Default::default()
+        }
+    }
+
+    /// The slow half of the simplicity test: does any pair of non-adjacent sides cross or touch?
+    fn any_sides_cross(p: &[[f64; 2]]) -> bool {
+        let k = p.len() - 1;
+        (0..k).any(|a| (a + 2..if a == 0 { k - 1 } else { k }).any(|b| segments_cross(p[a], p[a + 1], p[b], p[b + 1])))
+    }
+
+    fn closed(pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let mut p = pts.to_vec();
+        p.push(pts[0]);
+        p
+    }
+
+    #[test]
+    fn convex_fast_path_takes_convex_polygons_and_no_pentagram() {
+        let regular = |k: usize, turns: usize| -> Vec<[f64; 2]> {
+            closed(&(0..k).map(|i| {
+                let t = 2.0 * std::f64::consts::PI * (turns * i) as f64 / k as f64;
+                [0.3 + 1e-3 * t.cos(), -0.2 + 1e-3 * t.sin()]
+            }).collect::<Vec<_>>())
+        };
+        for k in 4..=12 {
+            assert!(clearly_convex(&regular(k, 1)), "regular {k}-gon");
+        }
+        // the pentagram turns left at every vertex but winds twice
+        let star = regular(5, 2);
+        assert!(!clearly_convex(&star));
+        assert!(any_sides_cross(&star));
+        // clockwise, collinear and repeated points go to the O(k²) test
+        let square = closed(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert!(clearly_convex(&square));
+        let mut cw = square.clone();
+        cw.reverse();
+        assert!(!clearly_convex(&cw));
+        assert!(!clearly_convex(&closed(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 1.0]])));
+        assert!(!clearly_convex(&closed(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])));
+    }
+
+    proptest::proptest! {
+        /// Whatever the polygon (random points in random order, or those points pushed onto
+        /// an ellipse by up to `jitter` and taken in order of angle, which are often convex),
+        /// the fast path accepts only polygons the full test finds simple.
+        #[test]
+        fn convex_fast_path_never_accepts_crossing_sides(
+            pts in proptest::collection::vec((-1.0f64..1.0, -1.0f64..1.0), 4..12),
+            on_ellipse in proptest::bool::ANY,
+            jitter in 0.0f64..0.2,
+        ) {
+            let mut pts: Vec<[f64; 2]> = pts.into_iter().map(|(x, y)| [x, y]).collect();
+            if on_ellipse {
+                pts.sort_by(|a, b| a[1].atan2(a[0]).total_cmp(&b[1].atan2(b[0])));
+                for (i, p) in pts.iter_mut().enumerate() {
+                    let t = p[1].atan2(p[0]);
+                    let r = 1.0 + jitter * if i % 2 == 0 { 1.0 } else { -1.0 };
+                    *p = [2.0 * r * t.cos(), r * t.sin()];
+                }
+            }
+            let pts: Vec<[f64; 2]> = pts.iter().map(|p| [p[0] as f32 as f64, p[1] as f32 as f64]).collect();
+            let p = closed(&pts);
+            if clearly_convex(&p) {
+                proptest::prop_assert!(!any_sides_cross(&p));
+            }
+        }
+
+        /// Points on an ellipse in order of angle, no two closer than 1e-3 rad and no gap of
+        /// half a turn, form a strictly convex polygon: the fast path takes it.
+        #[test]
+        fn convex_fast_path_takes_points_on_an_ellipse(mut t in proptest::collection::vec(-3.14f64..3.14, 4..12)) {
+            t.sort_by(f64::total_cmp);
+            let gaps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).chain([t[0] + 2.0 * std::f64::consts::PI - t[t.len() - 1]]).collect();
+            proptest::prop_assume!(gaps.iter().all(|&g| g > 1e-3 && g < 3.0));
+            let p = closed(&t.iter().map(|&a| [0.1 + 2e-3 * a.cos(), 1e-3 * a.sin()]).collect::<Vec<_>>());
+            proptest::prop_assert!(clearly_convex(&p));
+            proptest::prop_assert!(!any_sides_cross(&p));
         }
     }
 
