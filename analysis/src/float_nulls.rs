@@ -53,11 +53,22 @@ pub fn encode(v: &[f64], out: &mut Vec<u8>) {
 }
 
 /// The values of `v` as f32, appended to `out` (no NaN in `v`).
+///
+/// Eight values at a time through a 32-byte array, appended whole: the compiler packs the
+/// conversions (`cvtpd2ps`, two values an instruction on x86-64's baseline), and the bytes are
+/// not zero-filled first.
 fn put_values(out: &mut Vec<u8>, v: &[f64]) {
-    let start = out.len();
-    out.resize(start + 4 * v.len(), 0);
-    for (dst, &x) in out[start..].chunks_exact_mut(4).zip(v) {
-        dst.copy_from_slice(&(x as f32).to_le_bytes());
+    out.reserve(4 * v.len());
+    let mut blocks = v.chunks_exact(8);
+    for b in &mut blocks {
+        let mut bytes = [0u8; 32];
+        for (dst, &x) in bytes.chunks_exact_mut(4).zip(b) {
+            dst.copy_from_slice(&(x as f32).to_le_bytes());
+        }
+        out.extend_from_slice(&bytes);
+    }
+    for &x in blocks.remainder() {
+        out.extend_from_slice(&(x as f32).to_le_bytes());
     }
 }
 
