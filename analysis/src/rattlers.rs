@@ -11,7 +11,12 @@
 //! between one neighbour and a wall carries load, and dropping it would break the boundary stress
 //! identity of [`crate::stress::stress_identity`].
 //!
-//! The peeling is a work-list over a CSR incidence list, O(n + m).
+//! The peeling is a work-list, O(n + m). With `min_contacts ≤ 2` (the default) a grain is only
+//! ever dropped with at most one contact left, so each grain keeps the XOR of the indices of its
+//! remaining contacts: with one left, that XOR *is* the contact (as in the peeling of invertible
+//! Bloom filters), and no incidence list is built. A larger threshold peels over a CSR incidence
+//! list. Both give the same result: the grains and contacts left by such a peeling do not depend
+//! on the order in which grains are dropped.
 
 /// Options of the rattler removal.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -54,6 +59,60 @@ impl Rattlers {
 /// Find the rattlers of a frame with `n` grains and contacts `(ci[k], cj[k])`, where
 /// `cj[k] >= n` marks a wall contact (see [`crate::load::FrameView`]).
 pub fn find_rattlers(n: usize, ci: &[u32], cj: &[u32], opts: RattlerOptions) -> Rattlers {
+    if opts.min_contacts <= 2 {
+        peel_by_xor(n, ci, cj, opts.min_contacts)
+    } else {
+        peel_by_incidence(n, ci, cj, opts)
+    }
+}
+
+/// The peeling for `min_contacts ≤ 2`: a grain below the threshold has no contact left, or one,
+/// whose index is the XOR of its remaining contacts' indices.
+fn peel_by_xor(n: usize, ci: &[u32], cj: &[u32], min_contacts: u32) -> Rattlers {
+    let m = ci.len();
+    let mut degree = vec![0u32; n];
+    let mut xor = vec![0u32; n];
+    for k in 0..m {
+        let (a, b) = (ci[k] as usize, cj[k] as usize);
+        degree[a] += 1;
+        xor[a] ^= k as u32;
+        if b < n {
+            degree[b] += 1;
+            xor[b] ^= k as u32;
+        }
+    }
+    let mut active_grain = vec![true; n];
+    let mut active_contact = vec![true; m];
+    let mut work: Vec<u32> = (0..n as u32).filter(|&g| degree[g as usize] < min_contacts).collect();
+    for g in &work {
+        active_grain[*g as usize] = false;
+    }
+    while let Some(g) = work.pop() {
+        let g = g as usize;
+        if degree[g] == 0 {
+            continue;
+        }
+        // its one remaining contact
+        let k = xor[g] as usize;
+        active_contact[k] = false;
+        degree[g] = 0;
+        xor[g] = 0;
+        let other = (ci[k] ^ cj[k]) as usize ^ g;
+        if other < n {
+            degree[other] -= 1;
+            xor[other] ^= k as u32;
+            if active_grain[other] && degree[other] < min_contacts {
+                active_grain[other] = false;
+                work.push(other as u32);
+            }
+        }
+    }
+    let rattlers = active_grain.iter().filter(|&&a| !a).count();
+    Rattlers { active_grain, active_contact, degree, rattlers }
+}
+
+/// The peeling over a CSR incidence list (any threshold).
+fn peel_by_incidence(n: usize, ci: &[u32], cj: &[u32], opts: RattlerOptions) -> Rattlers {
     let m = ci.len();
     let mut degree = vec![0u32; n];
     for k in 0..m {
@@ -132,6 +191,39 @@ mod tests {
         assert_eq!(r.rattlers, 5);
         assert_eq!(r.degree[4], 2);
         assert!((r.fraction() - 5.0 / 7.0).abs() < 1e-15);
+    }
+
+    proptest::proptest! {
+        /// The XOR peeling (thresholds ≤ 2) gives what the peeling over the incidence list
+        /// gives, on random sparse graphs with wall contacts (walls are vertices n..n+4).
+        #[test]
+        fn xor_peeling_matches_the_incidence_peeling(
+            n in 1usize..60,
+            edges in proptest::collection::vec((0usize..1000, 0usize..1000), 0..120),
+            min_contacts in 0u32..=2,
+        ) {
+            let (mut ci, mut cj) = (Vec::new(), Vec::new());
+            for (a, b) in edges {
+                let (a, b) = (a % n, b % (n + 4));
+                if a != b {
+                    ci.push(a as u32);
+                    cj.push(b as u32);
+                }
+            }
+            let opts = RattlerOptions { min_contacts };
+            proptest::prop_assert_eq!(peel_by_xor(n, &ci, &cj, min_contacts), peel_by_incidence(n, &ci, &cj, opts));
+        }
+    }
+
+    #[test]
+    fn thresholds_above_two_peel_over_the_incidence_list() {
+        // a 4-cycle with a chord: degrees 3, 2, 3, 2; with 3 contacts required everything goes
+        let ci = [0, 1, 2, 3, 0];
+        let cj = [1, 2, 3, 0, 2];
+        let r = find_rattlers(4, &ci, &cj, RattlerOptions { min_contacts: 3 });
+        assert_eq!(r.rattlers, 4);
+        assert_eq!(r.active_contact, vec![false; 5]);
+        assert_eq!(find_rattlers(4, &ci, &cj, RattlerOptions { min_contacts: 2 }).rattlers, 0);
     }
 
     #[test]
