@@ -174,23 +174,38 @@ impl Network {
         // sorted slots (nothing zero-filled first); the successor of e = u→v (`next_in_face`)
         // leaves v just before the twin t = v→u in v's order, and v = to[e], so it needs no
         // lookup of `from`
-        let (mut to, mut twin, mut next) = (Vec::with_capacity(h), Vec::with_capacity(h), Vec::with_capacity(h));
-        let (mut px, mut py) = (Vec::with_capacity(h), Vec::with_capacity(h));
-        for sl in &slots {
-            let t = pos[(sl.raw ^ 1) as usize];
-            let w = sl.to as usize;
-            let (p0, p1) = (off[w], off[w + 1]);
-            next.push(if t == p0 { p1 - 1 } else { t - 1 });
-            to.push(sl.to);
-            twin.push(t);
-            if (sl.raw as usize) < 2 * m {
-                px.push(sl.x as f64);
-                py.push(sl.y as f64);
-            } else {
-                let c = corner(v.bounds, (sl.raw as usize - 2 * m) / 2);
-                px.push(c[0]);
-                py.push(c[1]);
+        let (mut to, mut twin, mut next) = (Vec::<u32>::with_capacity(h), Vec::<u32>::with_capacity(h), Vec::<u32>::with_capacity(h));
+        let (mut px, mut py) = (Vec::<f64>::with_capacity(h), Vec::<f64>::with_capacity(h));
+        {
+            // written by index into the columns' spare capacity: one store per value, not a
+            // push's capacity check and length update (15 % of this function's time as pushes)
+            let (to_s, twin_s, next_s) = (&mut to.spare_capacity_mut()[..h], &mut twin.spare_capacity_mut()[..h], &mut next.spare_capacity_mut()[..h]);
+            let (px_s, py_s) = (&mut px.spare_capacity_mut()[..h], &mut py.spare_capacity_mut()[..h]);
+            for (e, sl) in slots.iter().enumerate() {
+                let t = pos[(sl.raw ^ 1) as usize];
+                let w = sl.to as usize;
+                let (p0, p1) = (off[w], off[w + 1]);
+                next_s[e].write(if t == p0 { p1 - 1 } else { t - 1 });
+                to_s[e].write(sl.to);
+                twin_s[e].write(t);
+                let (x, y) = if (sl.raw as usize) < 2 * m {
+                    (sl.x as f64, sl.y as f64)
+                } else {
+                    let c = corner(v.bounds, (sl.raw as usize - 2 * m) / 2);
+                    (c[0], c[1])
+                };
+                px_s[e].write(x);
+                py_s[e].write(y);
             }
+        }
+        // SAFETY: `slots` has h entries (one per half-edge, `off[nv]`), so the loop above wrote
+        // entries 0..h of all five columns, each once; their capacity is h.
+        unsafe {
+            to.set_len(h);
+            twin.set_len(h);
+            next.set_len(h);
+            px.set_len(h);
+            py.set_len(h);
         }
         // components: the grain–grain partition (`grain_root`), then the wall contacts and the
         // wall ring. Every successful union merges two components, so the network has
