@@ -53,96 +53,107 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
         }
     }
     // cell stresses: the columns are sized first (interior cells, their vertices) and written
-    // by index
-    let (mut nc, mut nvert) = (0usize, 0usize);
+    // by index; every column is resliced to the nc cells, so that an index below nc needs no
+    // bounds check (25 columns a cell)
+    let mut interior = Vec::with_capacity(faces.len());
+    let mut nvert = 0usize;
     for w in 0..faces.len() {
         if faces.kind[w] == FaceKind::Interior {
-            nc += 1;
+            interior.push(w as u32);
             nvert += (faces.off[w + 1] - faces.off[w]) as usize;
         }
     }
+    let nc = interior.len();
     let mut cells = CellColumns::for_frame(nc, nvert);
     let mut k_counts = [0u32; K_BINS];
     let mut non_simple = 0u32;
-    cells.voff[0] = 0;
-    let mut c = 0;
-    let mut vo = 0;
-    for w in 0..faces.len() {
-        if faces.kind[w] != FaceKind::Interior {
-            continue;
-        }
-        let walk = faces.walk(w);
-        let base = faces.off[w] as usize;
-        let (mut ws, mut s) = (0.0, [0.0f64; 3]);
-        let mut area = 0.0;
-        let mut flags = faces.flags[w];
-        for (&e, &apc) in walk.iter().zip(&q.a_pc[base..base + walk.len()]) {
-            let g = net.from[e as usize] as usize;
-            area += apc;
-            if q.touches_outer[g] {
-                flags |= INCOMPLETE_AREA;
+    {
+        let CellColumns {
+            k: k_col, area: area_col, polygon_area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b,
+            dtheta, tau, tau_over_p, flags: flags_col, voff, vx, vy,
+        } = &mut cells;
+        let interior = &interior[..nc];
+        let (k_col, area_col, polygon_area, cx, cy) = (&mut k_col[..nc], &mut area_col[..nc], &mut polygon_area[..nc], &mut cx[..nc], &mut cy[..nc]);
+        let (sxx, sxy, syy, flags_col, voff) = (&mut sxx[..nc], &mut sxy[..nc], &mut syy[..nc], &mut flags_col[..nc], &mut voff[..nc + 1]);
+        voff[0] = 0;
+        let mut vo = 0;
+        for c in 0..nc {
+            let w = interior[c] as usize;
+            let walk = faces.walk(w);
+            let base = faces.off[w] as usize;
+            let (mut ws, mut s) = (0.0, [0.0f64; 3]);
+            let mut area = 0.0;
+            let mut flags = faces.flags[w];
+            for (&e, &apc) in walk.iter().zip(&q.a_pc[base..base + walk.len()]) {
+                let g = net.from[e as usize] as usize;
+                area += apc;
+                if q.touches_outer[g] {
+                    flags |= INCOMPLETE_AREA;
+                }
+                let wt = match opts.weight {
+                    CellWeight::Quadron => apc,
+                    CellWeight::Grain => q.a_p[g],
+                };
+                ws += wt;
+                for a in 0..3 {
+                    s[a] += wt * gsig[g][a];
+                }
             }
-            let wt = match opts.weight {
-                CellWeight::Quadron => apc,
-                CellWeight::Grain => q.a_p[g],
-            };
-            ws += wt;
-            for a in 0..3 {
-                s[a] += wt * gsig[g][a];
+            let k = walk.len();
+            if flags & NON_SIMPLE != 0 {
+                non_simple += 1;
+            } else {
+                k_counts[k.clamp(3, K_MAX) - 3] += 1;
             }
+            k_col[c] = k as u32;
+            area_col[c] = area;
+            polygon_area[c] = faces.signed_area[w];
+            cx[c] = q.cx[w];
+            cy[c] = q.cy[w];
+            flags_col[c] = flags;
+            // the vertices, in f32 for the table and for the ellipse fits: an interior cell
+            // touches no wall, so its vertices are contact points, recorded as f32 (not box
+            // corners), and the f32 copy holds them exactly
+            let verts = vo..vo + k;
+            for ((&e, x32), y32) in walk.iter().zip(&mut vx[verts.clone()]).zip(&mut vy[verts]) {
+                let (x, y) = (net.px[e as usize], net.py[e as usize]);
+                (*x32, *y32) = (x as f32, y as f32);
+                debug_assert!(*x32 as f64 == x && *y32 as f64 == y, "an interior cell's vertex is an f32 contact point");
+            }
+            vo += k;
+            voff[c + 1] = vo as u32;
+            sxx[c] = s[0] / ws;
+            sxy[c] = s[1] / ws;
+            syy[c] = s[2] / ws;
         }
-        let k = walk.len();
-        if flags & NON_SIMPLE != 0 {
-            non_simple += 1;
-        } else {
-            k_counts[k.clamp(3, K_MAX) - 3] += 1;
+        times.stress += t.lap();
+        let (s1, s2, p, h, ratio, theta_s) = (&mut s1[..nc], &mut s2[..nc], &mut p[..nc], &mut h[..nc], &mut ratio[..nc], &mut theta_s[..nc]);
+        let (alpha, theta_c, ell_a, ell_b) = (&mut alpha[..nc], &mut theta_c[..nc], &mut ell_a[..nc], &mut ell_b[..nc]);
+        let (dtheta, tau, tau_over_p) = (&mut dtheta[..nc], &mut tau[..nc], &mut tau_over_p[..nc]);
+        for c in 0..nc {
+            let pr = principal([sxx[c], sxy[c], syy[c]]);
+            let r = voff[c] as usize..voff[c + 1] as usize;
+            let el = ellipse::fit(&vx[r.clone()], &vy[r], cx[c], cy[c]);
+            let o = orientation(el.theta_deg, &pr);
+            let mut flags = flags_col[c] | el.flags;
+            if !(pr.s2 > 0.0) {
+                flags |= TENSILE;
+            }
+            flags_col[c] = flags;
+            s1[c] = pr.s1;
+            s2[c] = pr.s2;
+            p[c] = pr.p;
+            h[c] = pr.h;
+            ratio[c] = pr.ratio;
+            theta_s[c] = pr.theta_deg;
+            alpha[c] = el.alpha;
+            theta_c[c] = el.theta_deg;
+            ell_a[c] = el.a;
+            ell_b[c] = el.b;
+            dtheta[c] = o.dtheta_deg;
+            tau[c] = o.tau;
+            tau_over_p[c] = o.tau_over_p;
         }
-        cells.k[c] = k as u32;
-        cells.area[c] = area;
-        cells.polygon_area[c] = faces.signed_area[w];
-        cells.cx[c] = q.cx[w];
-        cells.cy[c] = q.cy[w];
-        cells.flags[c] = flags;
-        // the vertices, in f32 for the table and for the ellipse fits: an interior cell touches
-        // no wall, so its vertices are contact points, recorded as f32 (not box corners), and
-        // the f32 copy holds them exactly
-        let verts = vo..vo + k;
-        for ((&e, x32), y32) in walk.iter().zip(&mut cells.vx[verts.clone()]).zip(&mut cells.vy[verts]) {
-            let (x, y) = (net.px[e as usize], net.py[e as usize]);
-            (*x32, *y32) = (x as f32, y as f32);
-            debug_assert!(*x32 as f64 == x && *y32 as f64 == y, "an interior cell's vertex is an f32 contact point");
-        }
-        vo += k;
-        cells.voff[c + 1] = vo as u32;
-        cells.sxx[c] = s[0] / ws;
-        cells.sxy[c] = s[1] / ws;
-        cells.syy[c] = s[2] / ws;
-        c += 1;
-    }
-    times.stress += t.lap();
-    for c in 0..nc {
-        let pr = principal([cells.sxx[c], cells.sxy[c], cells.syy[c]]);
-        let r = cells.voff[c] as usize..cells.voff[c + 1] as usize;
-        let el = ellipse::fit(&cells.vx[r.clone()], &cells.vy[r], cells.cx[c], cells.cy[c]);
-        let o = orientation(el.theta_deg, &pr);
-        let mut flags = cells.flags[c] | el.flags;
-        if !(pr.s2 > 0.0) {
-            flags |= TENSILE;
-        }
-        cells.flags[c] = flags;
-        cells.s1[c] = pr.s1;
-        cells.s2[c] = pr.s2;
-        cells.p[c] = pr.p;
-        cells.h[c] = pr.h;
-        cells.ratio[c] = pr.ratio;
-        cells.theta_s[c] = pr.theta_deg;
-        cells.alpha[c] = el.alpha;
-        cells.theta_c[c] = el.theta_deg;
-        cells.ell_a[c] = el.a;
-        cells.ell_b[c] = el.b;
-        cells.dtheta[c] = o.dtheta_deg;
-        cells.tau[c] = o.tau;
-        cells.tau_over_p[c] = o.tau_over_p;
     }
     times.ellipse += t.lap();
 
