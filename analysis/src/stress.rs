@@ -61,13 +61,19 @@ pub fn contact_sums(v: &FrameView, active_contact: &[bool]) -> ContactSums {
     let mut m = vec![[0.0; 4]; v.n];
     let mut fnet = vec![[0.0f64; 2]; v.n];
     let mut b = [0.0; 4];
-    for k in 0..v.m() {
-        if !active_contact[k] {
+    // the contact columns resliced to m: no bounds check per column and contact
+    let mm = v.m();
+    let (ci, cj, active) = (&v.ci[..mm], &v.cj[..mm], &active_contact[..mm]);
+    let (px, py, nx, ny, fnorm, ftan) = (&v.px[..mm], &v.py[..mm], &v.nx[..mm], &v.ny[..mm], &v.fnorm[..mm], &v.ftan[..mm]);
+    for k in 0..mm {
+        if !active[k] {
             continue;
         }
-        let f = v.force(k);
-        let p = v.point(k);
-        let i = v.ci[k] as usize;
+        // as FrameView::force and FrameView::point
+        let (nxk, nyk, fnk, ftk) = (nx[k] as f64, ny[k] as f64, fnorm[k] as f64, ftan[k] as f64);
+        let f = [fnk * nxk - ftk * nyk, fnk * nyk + ftk * nxk];
+        let p = [px[k] as f64, py[k] as f64];
+        let i = ci[k] as usize;
         let c = v.centre(i);
         let l = [p[0] - c[0], p[1] - c[1]];
         let mi = &mut m[i];
@@ -77,7 +83,7 @@ pub fn contact_sums(v: &FrameView, active_contact: &[bool]) -> ContactSums {
         mi[3] += l[1] * f[1];
         fnet[i][0] -= f[0];
         fnet[i][1] -= f[1];
-        let j = v.cj[k] as usize;
+        let j = cj[k] as usize;
         if j < v.n {
             let c = v.centre(j);
             let l = [p[0] - c[0], p[1] - c[1]];
