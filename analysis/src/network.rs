@@ -89,6 +89,7 @@ impl Network {
         let nv = n + WALLS;
         let m = v.m();
         let (ci, cj, active) = (&v.ci[..m], &v.cj[..m], &active[..m]);
+        let (cpx, cpy) = (&v.px[..m], &v.py[..m]);
         // degrees (in off[u + 1] first), grain–grain unions in contact order, wall contacts
         let mut off = vec![0u32; nv + 1];
         let mut uf = UnionFind::new(nv);
@@ -126,7 +127,7 @@ impl Network {
                 continue;
             }
             let (a, b) = (ci[k] as usize, cj[k] as usize);
-            let (x, y) = (v.px[k], v.py[k]);
+            let (x, y) = (cpx[k], cpy[k]);
             let p = [x as f64, y as f64];
             let c = v.centre(a);
             let fa = &mut fill[a];
