@@ -108,38 +108,46 @@ pub fn quadrons(
     let mut a_p = vec![0.0; n];
     let mut touches_outer = vec![false; n];
     let mut wall_area = 0.0;
-    for w in 0..nw {
-        let walk = faces.walk(w);
-        if faces.kind[w] == FaceKind::Outer {
-            for &e in walk {
-                let u = net.from[e as usize] as usize;
-                if u < n {
-                    touches_outer[u] = true;
+    {
+        // the half-edge columns resliced to h and the grain columns to n: one bounds check of
+        // an index serves every column of that length
+        let h = net.half_edges();
+        let (from, px, py) = (&net.from[..h], &net.px[..h], &net.py[..h]);
+        let (gx, gy, a_p, touches_outer) = (&gx[..n], &gy[..n], &mut a_p[..n], &mut touches_outer[..n]);
+        for w in 0..nw {
+            let walk = faces.walk(w);
+            if faces.kind[w] == FaceKind::Outer {
+                for &e in walk {
+                    let u = from[e as usize] as usize;
+                    if u < n {
+                        touches_outer[u] = true;
+                    }
                 }
+                continue;
             }
-            continue;
-        }
-        let (x, y) = centroid_of(net, walk, centroid, faces.signed_area[w], faces.mean[w]);
-        cx[w] = x;
-        cy[w] = y;
-        let base = faces.off[w] as usize;
-        let k = walk.len();
-        // the point of the previous half-edge, carried over (each point is loaded once)
-        let ep = walk[k - 1] as usize;
-        let (mut xp, mut yp) = (net.px[ep], net.py[ep]);
-        for (i, &e) in walk.iter().enumerate() {
-            let e = e as usize;
-            let g = net.from[e] as usize;
-            let (xe, ye) = (net.px[e], net.py[e]);
-            let (dx, dy) = (xe - xp, ye - yp);
-            if g >= n {
-                wall_area += 0.5 * (dx * (y - yp) - dy * (x - xp));
-            } else {
-                let a = 0.5 * (dx * (y - gy[g]) - dy * (x - gx[g]));
-                a_pc[base + i] = a;
-                a_p[g] += a;
+            let (x, y) = centroid_of(net, walk, centroid, faces.signed_area[w], faces.mean[w]);
+            cx[w] = x;
+            cy[w] = y;
+            let base = faces.off[w] as usize;
+            let k = walk.len();
+            let a_pc_w = &mut a_pc[base..base + k];
+            // the point of the previous half-edge, carried over (each point is loaded once)
+            let ep = walk[k - 1] as usize;
+            let (mut xp, mut yp) = (px[ep], py[ep]);
+            for (i, &e) in walk.iter().enumerate() {
+                let e = e as usize;
+                let g = from[e] as usize;
+                let (xe, ye) = (px[e], py[e]);
+                let (dx, dy) = (xe - xp, ye - yp);
+                if g >= n {
+                    wall_area += 0.5 * (dx * (y - yp) - dy * (x - xp));
+                } else {
+                    let a = 0.5 * (dx * (y - gy[g]) - dy * (x - gx[g]));
+                    a_pc_w[i] = a;
+                    a_p[g] += a;
+                }
+                (xp, yp) = (xe, ye);
             }
-            (xp, yp) = (xe, ye);
         }
     }
     Quadrons { cx, cy, a_pc, a_p, touches_outer, wall_area, gx, gy }

@@ -58,8 +58,12 @@ pub struct ContactSums {
 
 /// [`ContactSums`] over the kept contacts (`active_contact`).
 pub fn contact_sums(v: &FrameView, active_contact: &[bool]) -> ContactSums {
-    let mut m = vec![[0.0; 4]; v.n];
-    let mut fnet = vec![[0.0f64; 2]; v.n];
+    let n = v.n;
+    let mut m_vec = vec![[0.0; 4]; n];
+    let mut fnet_vec = vec![[0.0f64; 2]; n];
+    // per-grain columns resliced to n: one bounds check of a grain index serves all four
+    let (m, fnet) = (&mut m_vec[..n], &mut fnet_vec[..n]);
+    let (gx, gy) = (&v.x[..n], &v.y[..n]);
     let mut b = [0.0; 4];
     // the contact columns resliced to m: no bounds check per column and contact
     let mm = v.m();
@@ -74,7 +78,7 @@ pub fn contact_sums(v: &FrameView, active_contact: &[bool]) -> ContactSums {
         let f = [fnk * nxk - ftk * nyk, fnk * nyk + ftk * nxk];
         let p = [px[k] as f64, py[k] as f64];
         let i = ci[k] as usize;
-        let c = v.centre(i);
+        let c = [gx[i] as f64, gy[i] as f64];
         let l = [p[0] - c[0], p[1] - c[1]];
         let mi = &mut m[i];
         mi[0] += l[0] * f[0];
@@ -84,8 +88,8 @@ pub fn contact_sums(v: &FrameView, active_contact: &[bool]) -> ContactSums {
         fnet[i][0] -= f[0];
         fnet[i][1] -= f[1];
         let j = cj[k] as usize;
-        if j < v.n {
-            let c = v.centre(j);
+        if j < n {
+            let c = [gx[j] as f64, gy[j] as f64];
             let l = [p[0] - c[0], p[1] - c[1]];
             let mj = &mut m[j];
             mj[0] -= l[0] * f[0];
@@ -101,7 +105,7 @@ pub fn contact_sums(v: &FrameView, active_contact: &[bool]) -> ContactSums {
             b[3] += p[1] * f[1];
         }
     }
-    ContactSums { moments: m, fnet, boundary: b }
+    ContactSums { moments: m_vec, fnet: fnet_vec, boundary: b }
 }
 
 /// Symmetric stress (xx, xy, yy) of a moment divided by an area.
