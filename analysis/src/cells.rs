@@ -113,9 +113,11 @@ impl Faces {
         let mut simple = SimplicityScratch::new(net.vertices());
         // half-edges are stored vertex by vertex, grains first: those from a wall come last
         let wall_edges = net.off[net.n] as usize;
+        // the columns resliced to h: one bounds check of a half-edge serves all of them
+        let (next, px, py, face_of_h) = (&net.next[..h], &net.px[..h], &net.py[..h], &mut face_of[..h]);
         off.push(0u32);
         for start in 0..h {
-            if face_of[start] != u32::MAX {
+            if face_of_h[start] != u32::MAX {
                 continue;
             }
             let w = kind.len() as u32;
@@ -124,15 +126,15 @@ impl Faces {
             let mut walls = 0usize;
             let mut a2 = 0.0;
             let (mut sx, mut sy) = (0.0, 0.0);
-            let (x0, y0) = (net.px[start], net.py[start]);
+            let (x0, y0) = (px[start], py[start]);
             // the point of e, carried over from the previous step (each point is loaded once)
             let (mut xe, mut ye) = (x0, y0);
             loop {
-                face_of[e] = w;
+                face_of_h[e] = w;
                 he.push(e as u32);
                 walls += usize::from(e >= wall_edges);
-                let nx = net.next[e] as usize;
-                let (xn, yn) = (net.px[nx], net.py[nx]);
+                let nx = next[e] as usize;
+                let (xn, yn) = (px[nx], py[nx]);
                 sx += xe;
                 sy += ye;
                 // shoelace relative to the first point (better conditioning)
