@@ -182,21 +182,24 @@ impl Network {
             // push's capacity check and length update (15 % of this function's time as pushes)
             let (to_s, twin_s, next_s) = (&mut to.spare_capacity_mut()[..h], &mut twin.spare_capacity_mut()[..h], &mut next.spare_capacity_mut()[..h]);
             let (px_s, py_s) = (&mut px.spare_capacity_mut()[..h], &mut py.spare_capacity_mut()[..h]);
-            for (e, sl) in slots.iter().enumerate() {
+            // the zip below runs over all h slots (the SAFETY of `set_len` rests on it)
+            assert_eq!(slots.len(), h);
+            let outs = next_s.iter_mut().zip(to_s.iter_mut()).zip(twin_s.iter_mut()).zip(px_s.iter_mut()).zip(py_s.iter_mut());
+            for (sl, ((((next_e, to_e), twin_e), px_e), py_e)) in slots.iter().zip(outs) {
                 let t = pos[(sl.raw ^ 1) as usize];
                 let w = sl.to as usize;
                 let (p0, p1) = (off[w], off[w + 1]);
-                next_s[e].write(if t == p0 { p1 - 1 } else { t - 1 });
-                to_s[e].write(sl.to);
-                twin_s[e].write(t);
+                next_e.write(if t == p0 { p1 - 1 } else { t - 1 });
+                to_e.write(sl.to);
+                twin_e.write(t);
                 let (x, y) = if (sl.raw as usize) < 2 * m {
                     (sl.x as f64, sl.y as f64)
                 } else {
                     let c = corner(v.bounds, (sl.raw as usize - 2 * m) / 2);
                     (c[0], c[1])
                 };
-                px_s[e].write(x);
-                py_s[e].write(y);
+                px_e.write(x);
+                py_e.write(y);
             }
         }
         // SAFETY: `slots` has h entries (one per half-edge, `off[nv]`), so the loop above wrote
