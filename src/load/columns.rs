@@ -66,21 +66,27 @@ fn extend_f32(v: &mut Vec<f32>, body: &[u8]) {
 /// converted by `f` as prost converts the u64 it reads; on anything else, append nothing.
 ///
 /// Varints of one and two bytes (every grain index below 16384, every bool) are read without
-/// the general loop; `body.len()` values are reserved up front, an upper bound on the count.
+/// the general loop. `body.len()` values, an upper bound on the count, are reserved up front and
+/// written by index into that spare capacity (not pushed: a push checks the capacity and stores
+/// the length every value); the length is set once at the end.
 fn varints<T>(body: &[u8], v: &mut Vec<T>, f: impl Fn(u64) -> T) -> bool {
     let start = v.len();
     v.reserve(body.len());
+    let out = &mut v.spare_capacity_mut()[..body.len()];
+    let mut n = 0;
     let mut i = 0;
     while i < body.len() {
         let b0 = body[i];
         if b0 < 0x80 {
-            v.push(f(u64::from(b0)));
+            out[n].write(f(u64::from(b0)));
+            n += 1;
             i += 1;
             continue;
         }
         if let Some(&b1) = body.get(i + 1) {
             if b1 < 0x80 {
-                v.push(f(u64::from(b0 & 0x7f) | u64::from(b1) << 7));
+                out[n].write(f(u64::from(b0 & 0x7f) | u64::from(b1) << 7));
+                n += 1;
                 i += 2;
                 continue;
             }
@@ -88,10 +94,8 @@ fn varints<T>(body: &[u8], v: &mut Vec<T>, f: impl Fn(u64) -> T) -> bool {
         let mut x = 0u64;
         let mut shift = 0;
         loop {
-            let Some(&b) = body.get(i) else {
-                v.truncate(start);
-                return false;
-            };
+            // a cut or overlong varint: nothing appended (the length is still `start`)
+            let Some(&b) = body.get(i) else { return false };
             i += 1;
             x |= u64::from(b & 0x7f) << shift;
             if b < 0x80 {
@@ -99,12 +103,17 @@ fn varints<T>(body: &[u8], v: &mut Vec<T>, f: impl Fn(u64) -> T) -> bool {
             }
             shift += 7;
             if shift == 35 {
-                v.truncate(start);
                 return false;
             }
         }
-        v.push(f(x));
+        out[n].write(f(x));
+        n += 1;
     }
+    // SAFETY: the loop wrote out[0..n], the n slots right after the old length, each once
+    // (n ≤ body.len(), as every value takes at least one byte), so the first start + n values
+    // are initialised. (On the early returns above nothing is claimed: values written into
+    // spare capacity are simply not part of the Vec.)
+    unsafe { v.set_len(start + n) };
     true
 }
 
