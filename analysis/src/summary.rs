@@ -75,23 +75,26 @@ impl SummaryAcc {
         }
         self.s.frames_in_window += 1;
         let c = &r.cells;
-        self.s.cells_in_window += c.len() as u64;
-        for i in 0..c.len() {
-            if c.flags[i] & NON_SIMPLE != 0 {
+        let nc = c.len();
+        self.s.cells_in_window += nc as u64;
+        // the columns resliced to the cell count: no bounds check per column and cell
+        let (flags, k, h, s2, ratio, alpha) = (&c.flags[..nc], &c.k[..nc], &c.h[..nc], &c.s2[..nc], &c.ratio[..nc], &c.alpha[..nc]);
+        for i in 0..nc {
+            if flags[i] & NON_SIMPLE != 0 {
                 continue;
             }
-            let b = (c.k[i] as usize).clamp(3, K_MAX) - 3;
+            let b = (k[i] as usize).clamp(3, K_MAX) - 3;
             self.n[b] += 1;
-            if c.h[i].is_finite() {
-                self.h[b].0 += c.h[i];
+            if h[i].is_finite() {
+                self.h[b].0 += h[i];
                 self.h[b].1 += 1;
             }
-            if c.s2[i] > 0.0 && c.ratio[i].is_finite() {
-                self.ratio[b].0 += c.ratio[i];
+            if s2[i] > 0.0 && ratio[i].is_finite() {
+                self.ratio[b].0 += ratio[i];
                 self.ratio[b].1 += 1;
             }
-            if c.alpha[i].is_finite() {
-                self.alpha[b].0 += c.alpha[i];
+            if alpha[i].is_finite() {
+                self.alpha[b].0 += alpha[i];
                 self.alpha[b].1 += 1;
             }
         }
