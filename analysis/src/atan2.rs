@@ -24,7 +24,7 @@ const PI_LO: f64 = 1.2246467991473532e-16;
 const P: [f64; 5] = [-8.750608600031904122785e-1, -1.615753718733365076637e1, -7.500855792314704667340e1, -1.228866684490136173410e2, -6.485021904942025371773e1];
 const Q: [f64; 5] = [2.485846490142306297962e1, 1.650270098316988542046e2, 4.328810604912902668951e2, 4.853903996359136964868e2, 1.945506571482613964425e2];
 
-/// atan(t) for |t| ≤ 0.66 [rad].
+/// atan(t) for |t| ≤ 0.66 \[rad\].
 #[inline]
 fn atan_small(t: f64) -> f64 {
     let z = t * t;
@@ -33,7 +33,7 @@ fn atan_small(t: f64) -> f64 {
     t + t * (z * p / q)
 }
 
-/// The angle of (x, y) from +x in (−π, π] [rad], as `y.atan2(x)` to within 2 ulp.
+/// The angle of (x, y) from +x in (−π, π] \[rad\], as `y.atan2(x)` to within 2 ulp.
 #[inline]
 pub fn atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());

@@ -163,6 +163,14 @@ fn frame_without_cells_is_counted_and_warned() {
     assert!(o.warnings.iter().any(|w| w.contains("no interior cells")), "{:?}", o.warnings);
 }
 
+/// A recording long enough that the table buffers are flushed mid-run (~700 rows a frame,
+/// cells + grains: after ~375 of its 420 frames) in `dir`, and the output folder to use.
+fn long_recording(dir: &Path) -> (PathBuf, PathBuf) {
+    let p = dir.join("long.mcap");
+    write(&p, &run_msg(), &frames(420));
+    (p, dir.join("o"))
+}
+
 /// A table that cannot be written mid-run (here cells.parquet on /dev/full, which fails every
 /// write with ENOSPC) stops the run with that error, whichever worker was writing, and neither
 /// hangs the other workers nor takes the other tables down with it unreported.
@@ -170,12 +178,9 @@ fn frame_without_cells_is_counted_and_warned() {
 #[test]
 fn a_table_write_failure_mid_run_stops_the_run_with_its_error() {
     let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("long.mcap");
-    // ~700 rows a frame (cells + grains): the buffers are flushed mid-run after ~375 frames
-    write(&p, &run_msg(), &frames(420));
-    let out = dir.path().join("o");
+    let (p, out) = long_recording(dir.path());
     std::fs::create_dir_all(&out).unwrap();
-    // the rows go to a partial file first (`ParquetSink`), renamed over cells.parquet at the end
+    // the rows go to a partial file first (`ParquetSink`), moved into place at the end
     std::os::unix::fs::symlink("/dev/full", out.join(".cells.parquet.partial")).unwrap();
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
@@ -201,9 +206,7 @@ fn a_table_write_failure_mid_run_stops_the_run_with_its_error() {
 #[test]
 fn a_failed_analysis_leaves_the_previous_tables_as_they_were() {
     let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("long.mcap");
-    write(&p, &run_msg(), &frames(420));
-    let out = dir.path().join("o");
+    let (p, out) = long_recording(dir.path());
     analyze_files(&[p.clone()], &out, &cfg(), false).unwrap();
     let tables = ["cells.parquet", "frames.parquet", "grains.parquet", "summary.json"];
     let before: Vec<Vec<u8>> = tables.iter().map(|t| std::fs::read(out.join(t)).unwrap()).collect();
