@@ -178,8 +178,9 @@ impl Network {
         let (mut to, mut twin, mut next) = (Vec::<u32>::with_capacity(h), Vec::<u32>::with_capacity(h), Vec::<u32>::with_capacity(h));
         let (mut px, mut py) = (Vec::<f64>::with_capacity(h), Vec::<f64>::with_capacity(h));
         {
-            // written by index into the columns' spare capacity: one store per value, not a
-            // push's capacity check and length update (15 % of this function's time as pushes)
+            // written into the columns' spare capacity, zipped with the slots: one store per
+            // value, not a push's capacity check and length update (15 % of this function's
+            // time as pushes), nor an index check
             let (to_s, twin_s, next_s) = (&mut to.spare_capacity_mut()[..h], &mut twin.spare_capacity_mut()[..h], &mut next.spare_capacity_mut()[..h]);
             let (px_s, py_s) = (&mut px.spare_capacity_mut()[..h], &mut py.spare_capacity_mut()[..h]);
             // the zip below runs over all h slots (the SAFETY of `set_len` rests on it)

@@ -319,7 +319,8 @@ impl RunBuffers {
 /// One Parquet file written batch by batch.
 ///
 /// The rows go to a hidden file beside the table (`.<table>.parquet.partial`), which
-/// [`Sinks::commit`] renames over `<table>.parquet` once every table of the call is complete.
+/// [`Sinks::commit`] moves into the place of `<table>.parquet` once every table of the call is
+/// complete.
 /// So a failed or killed analysis leaves the previous tables as they were, a reader never
 /// sees a half-written table, and an existing table is not truncated while the workers wait
 /// for it (truncating a large file blocks on the file system's journal: 4–20 ms here for the
@@ -351,11 +352,6 @@ impl ParquetSink {
     /// Path of the table.
     pub fn path(&self) -> &Path {
         &self.path
-    }
-
-    /// Path the rows are written to until [`Sinks::commit`].
-    pub fn partial_path(&self) -> &Path {
-        &self.partial
     }
 
     /// Write buffered pages as one row group (none if they hold no row; the file is still
@@ -463,7 +459,7 @@ impl Sinks {
         Ok(())
     }
 
-    /// Finish all three files, then rename each over its table. If a file cannot be finished
+    /// Finish all three files, then move each into its table's place. If a file cannot be finished
     /// (a write to it failed), no table is replaced: the partial files are removed and the
     /// tables in place are left as they were.
     pub fn commit(&self) -> Result<()> {
