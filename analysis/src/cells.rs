@@ -33,6 +33,7 @@
 //! which tends to the bulk value 2z/(z − 2) as the boundary terms L/N ∼ N^(−1/2) and C/N vanish.
 //! [`KRelation`] holds both sides.
 
+use crate::load::WALLS;
 use crate::network::Network;
 
 /// Cell flag: the boundary walk passes a grain twice or the polygon intersects itself.
@@ -201,15 +202,19 @@ impl Faces {
     /// Both sides of the ⟨k⟩ relation (module docs) over the kept grains `active`.
     pub fn k_relation(&self, net: &Network, active: &[bool]) -> KRelation {
         let n = net.n;
-        let mut e_gg = 0usize;
+        // E from the degrees: the grains' half-edges are 2 E_gg + E_wall, the walls' E_wall + 8
+        // (the two corner half-edges of each wall)
+        let (from_grains, all) = (net.off[n] as usize, net.half_edges());
+        let e_wall = all - from_grains - 2 * WALLS;
+        let e_gg = (from_grains - e_wall) / 2;
+        // L: the grain–grain half-edges on the excluded walks (only those walks are read: the
+        // boundary, not the bulk)
         let mut boundary = 0usize;
-        // grain–grain half-edges: both ends below n (corner edges join walls)
-        for ((&u, &w), &face) in net.from.iter().zip(&net.to).zip(&self.face_of) {
-            if u as usize >= n || w as usize >= n {
-                continue;
+        for w in 0..self.len() {
+            if self.kind[w] != FaceKind::Interior {
+                let gg = |&e: &u32| (net.from[e as usize] as usize) < n && (net.to[e as usize] as usize) < n;
+                boundary += self.walk(w).iter().filter(|e| gg(e)).count();
             }
-            e_gg += usize::from(u < w);
-            boundary += usize::from(self.kind[face as usize] != FaceKind::Interior);
         }
         let grains = active.iter().filter(|&&a| a).count();
         // components of the grain–grain graph that hold a kept grain (edges join kept grains only)
