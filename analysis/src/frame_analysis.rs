@@ -162,12 +162,10 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     let kr = faces.k_relation(&net, &rat.active_grain);
     let ident = sums.identity(&v, &rat.active_grain);
     let active = n - rat.rattlers;
-    let (mut gg, mut gw) = (0u32, 0u32);
-    for k in 0..v.m() {
-        if rat.active_contact[k] {
-            if v.is_wall_contact(k) { gw += 1 } else { gg += 1 }
-        }
-    }
+    // the kept contacts are the network's edges: grain–grain ones as counted for the k
+    // relation, grain–wall ones from the walls' degrees (less the corner edges)
+    let gg = kr.contacts as u32;
+    let gw = (net.half_edges() - net.off[n] as usize - 2 * crate::load::WALLS) as u32;
     let [l, r, b, tp] = v.bounds;
     let box_area = (r - l) * (tp - b);
     let area_total = sum_ap + q.wall_area;
