@@ -82,22 +82,27 @@ pub fn quadrons(
     let n = net.n;
     let mut gx = vec![0.0; n];
     let mut gy = vec![0.0; n];
-    for g in 0..n {
-        let r = net.out(g);
-        match grain_point {
-            GrainPoint::ContactMean if !r.is_empty() => {
-                let len = r.len() as f64;
-                let (mut sx, mut sy) = (0.0, 0.0);
-                for e in r {
-                    sx += net.px[e];
-                    sy += net.py[e];
+    {
+        // each grain's half-edges are a range of the points: read as slices, not point by point
+        let (off, px, py) = (&net.off[..n + 1], &net.px[..], &net.py[..]);
+        let (gxs, gys, comx, comy) = (&mut gx[..n], &mut gy[..n], &com.0[..n], &com.1[..n]);
+        for g in 0..n {
+            let r = off[g] as usize..off[g + 1] as usize;
+            match grain_point {
+                GrainPoint::ContactMean if !r.is_empty() => {
+                    let len = r.len() as f64;
+                    let (mut sx, mut sy) = (0.0, 0.0);
+                    for (&x, &y) in px[r.clone()].iter().zip(&py[r]) {
+                        sx += x;
+                        sy += y;
+                    }
+                    gxs[g] = sx / len;
+                    gys[g] = sy / len;
                 }
-                gx[g] = sx / len;
-                gy[g] = sy / len;
-            }
-            _ => {
-                gx[g] = com.0[g] as f64;
-                gy[g] = com.1[g] as f64;
+                _ => {
+                    gxs[g] = comx[g] as f64;
+                    gys[g] = comy[g] as f64;
+                }
             }
         }
     }
