@@ -71,14 +71,18 @@ pub fn fit<T: Copy + Into<f64>>(xs: &[T], ys: &[T], cx: f64, cy: f64) -> Ellipse
     let mut nm = [[0.0f64; 3]; 3];
     let mut rhs = [0.0f64; 3];
     let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    // the normal equations only where they are used (k ≥ 5, see below); the moments always
+    let conic = k >= 5;
     for i in 0..k {
         let (x, y) = ((xs[i].into() - cx) * inv, (ys[i].into() - cy) * inv);
-        let r = [x * x + y * y, x * x - y * y, 2.0 * x * y];
-        // N is symmetric: the upper triangle only (r[a] r[b] and r[b] r[a] are the same float)
-        for a in 0..3 {
-            rhs[a] += r[a];
-            for b in a..3 {
-                nm[a][b] += r[a] * r[b];
+        if conic {
+            let r = [x * x + y * y, x * x - y * y, 2.0 * x * y];
+            // N is symmetric: the upper triangle only (r[a] r[b] and r[b] r[a] are the same float)
+            for a in 0..3 {
+                rhs[a] += r[a];
+                for b in a..3 {
+                    nm[a][b] += r[a] * r[b];
+                }
             }
         }
         sxx += x * x;
@@ -93,7 +97,7 @@ pub fn fit<T: Copy + Into<f64>>(xs: &[T], ys: &[T], cx: f64, cy: f64) -> Ellipse
     // k = 4: three parameters from four points nearly interpolate, and the conic through them
     // is as often a needle (α in the hundreds on recorded packings) as an ellipse → moments
     // (and the eigenvalues, an acos and two cos, are not needed).
-    let well = k >= 5 && well_conditioned(nm);
+    let well = conic && well_conditioned(nm);
     let q = if well { solve_normal(nm, rhs) } else { [f64::NAN; 3] };
     let [u, v, w] = q;
     // conic matrix [[u+v, w], [w, u−v]]: eigenvalues u ± √(v² + w²)
