@@ -33,7 +33,6 @@
 //! which tends to the bulk value 2z/(z − 2) as the boundary terms L/N ∼ N^(−1/2) and C/N vanish.
 //! [`KRelation`] holds both sides.
 
-use crate::load::WALLS;
 use crate::network::Network;
 
 /// Cell flag: the boundary walk passes a grain twice or the polygon intersects itself.
@@ -202,11 +201,8 @@ impl Faces {
     /// Both sides of the ⟨k⟩ relation (module docs) over the kept grains `active`.
     pub fn k_relation(&self, net: &Network, active: &[bool]) -> KRelation {
         let n = net.n;
-        // E from the degrees: the grains' half-edges are 2 E_gg + E_wall, the walls' E_wall + 8
-        // (the two corner half-edges of each wall)
-        let (from_grains, all) = (net.off[n] as usize, net.half_edges());
-        let e_wall = all - from_grains - 2 * WALLS;
-        let e_gg = (from_grains - e_wall) / 2;
+        // E from the degrees ([`Network::grain_contacts`])
+        let e_gg = net.grain_contacts();
         // L: the grain–grain half-edges on the excluded walks (only those walks are read: the
         // boundary, not the bulk)
         let mut boundary = 0usize;

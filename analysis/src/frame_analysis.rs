@@ -162,10 +162,8 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     let kr = faces.k_relation(&net, &rat.active_grain);
     let ident = sums.identity(&v, &rat.active_grain);
     let active = n - rat.rattlers;
-    // the kept contacts are the network's edges: grain–grain ones as counted for the k
-    // relation, grain–wall ones from the walls' degrees (less the corner edges)
-    let gg = kr.contacts as u32;
-    let gw = (net.half_edges() - net.off[n] as usize - 2 * crate::load::WALLS) as u32;
+    // the kept contacts are the network's edges
+    let (gg, gw) = (net.grain_contacts() as u32, net.wall_contacts() as u32);
     let [l, r, b, tp] = v.bounds;
     let box_area = (r - l) * (tp - b);
     let area_total = sum_ap + q.wall_area;

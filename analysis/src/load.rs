@@ -162,9 +162,7 @@ impl<'a> FrameView<'a> {
     /// Force exerted BY i ON j at contact k \[N\]: F = F_N n + F_T t with t = (−n_y, n_x).
     #[inline]
     pub fn force(&self, k: usize) -> [f64; 2] {
-        let (nx, ny) = (self.nx[k] as f64, self.ny[k] as f64);
-        let (fnn, ft) = (self.fnorm[k] as f64, self.ftan[k] as f64);
-        [fnn * nx - ft * ny, fnn * ny + ft * nx]
+        contact_force(self.fnorm[k], self.ftan[k], self.nx[k], self.ny[k])
     }
 
     /// Contact point P \[m\].
@@ -178,6 +176,15 @@ impl<'a> FrameView<'a> {
     pub fn centre(&self, g: usize) -> [f64; 2] {
         [self.x[g] as f64, self.y[g] as f64]
     }
+}
+
+/// Force by i on j \[N\] from the recorded F_N, F_T and unit normal n: F = F_N n + F_T t with
+/// t = (−n_y, n_x) (what [`FrameView::force`] gives for a contact).
+#[inline]
+pub fn contact_force(fnorm: f32, ftan: f32, nx: f32, ny: f32) -> [f64; 2] {
+    let (nx, ny) = (nx as f64, ny as f64);
+    let (fnn, ft) = (fnorm as f64, ftan as f64);
+    [fnn * nx - ft * ny, fnn * ny + ft * nx]
 }
 
 /// Row of the first value of `col` that is NaN or infinite. The column is first tested whole

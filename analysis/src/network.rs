@@ -237,6 +237,16 @@ impl Network {
         self.to.len()
     }
 
+    /// Number of grain–wall edges: the walls' half-edges less their corner edges (two a wall).
+    pub fn wall_contacts(&self) -> usize {
+        self.half_edges() - self.off[self.n] as usize - 2 * WALLS
+    }
+
+    /// Number of grain–grain edges: the grains' half-edges are 2 E_gg + E_wall.
+    pub fn grain_contacts(&self) -> usize {
+        (self.off[self.n] as usize - self.wall_contacts()) / 2
+    }
+
     /// Half-edges leaving vertex u, counter-clockwise.
     pub fn out(&self, u: usize) -> std::ops::Range<usize> {
         self.off[u] as usize..self.off[u + 1] as usize

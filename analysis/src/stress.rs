@@ -73,9 +73,7 @@ pub fn contact_sums(v: &FrameView, active_contact: &[bool]) -> ContactSums {
         if !active[k] {
             continue;
         }
-        // as FrameView::force and FrameView::point
-        let (nxk, nyk, fnk, ftk) = (nx[k] as f64, ny[k] as f64, fnorm[k] as f64, ftan[k] as f64);
-        let f = [fnk * nxk - ftk * nyk, fnk * nyk + ftk * nxk];
+        let f = crate::load::contact_force(fnorm[k], ftan[k], nx[k], ny[k]);
         let p = [px[k] as f64, py[k] as f64];
         let i = ci[k] as usize;
         let c = [gx[i] as f64, gy[i] as f64];
