@@ -8,7 +8,7 @@ mod columns;
 mod damage;
 mod info;
 mod reader;
-mod scan;
+pub(crate) mod scan;
 
 pub use assemble::FrameAssembler;
 pub use chunks::{ChunkDecoder, ChunkJob, DecodedChunk, FrameChunks};

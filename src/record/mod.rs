@@ -5,5 +5,5 @@ mod options;
 mod writer;
 
 pub use channels::{Topic, TopicSet};
-pub use options::{Compression, WriteOptions};
+pub use options::{Compression, WriteOptions, DEFAULT_ZSTD_LEVEL};
 pub use writer::{code_version, RecordWriter};

@@ -3,7 +3,7 @@
 /// Chunk compression of a recording.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Compression {
-    /// zstd (default): best size, fast to read back.
+    /// zstd (default): smaller than LZ4 and, at the default level, faster to read back.
     #[default]
     Zstd,
     /// LZ4: faster to write, larger files.
@@ -42,6 +42,19 @@ impl Compression {
     }
 }
 
+/// The default zstd level, −1: zstd's fastest level that still looks for long matches.
+///
+/// A negative level stores the literals (the bytes no match covers) as they are instead of
+/// Huffman-coding them. Most of a recording is f32 columns whose low mantissa bytes are noise,
+/// so Huffman coding gains little on them and is most of the cost of reading them back: on the
+/// 400-frame `cells bench` file, decoding a chunk (decompression and protobuf) takes 16 CPU ns
+/// per contact at level −1 against 53 at level 3, and the whole analysis ≈ 12 % less CPU.
+/// The price is size: recorded runs grow by 3.5–5 % (a `paper` run 41.7 → 43.2 MB, a `quick`
+/// one 8.7 → 9.1 MB), the synthetic bench file by 11 % (83.0 → 91.9 MB). Level 3, the
+/// default before, is still a choice ([`WriteOptions::zstd_level`]); `BENCHMARKS.md` has the
+/// figures. Any zstd reader reads either: the level is not part of the format.
+pub const DEFAULT_ZSTD_LEVEL: i32 = -1;
+
 /// How a [`RecordWriter`](super::RecordWriter) writes its file.
 #[derive(Clone, Debug)]
 pub struct WriteOptions {
@@ -49,8 +62,8 @@ pub struct WriteOptions {
     pub compression: Compression,
     /// Replace an existing file (otherwise creating over one is an error).
     pub overwrite: bool,
-    /// zstd level (3 by default: ~the speed of lz4's writer at zstd's ratio on our columns).
-    pub zstd_level: u32,
+    /// zstd level, zstd's own scale: 1 … 22, or a negative "fast" level (see [`DEFAULT_ZSTD_LEVEL`]).
+    pub zstd_level: i32,
 }
 
 impl Default for WriteOptions {
@@ -58,7 +71,7 @@ impl Default for WriteOptions {
         WriteOptions {
             compression: Compression::Zstd,
             overwrite: false,
-            zstd_level: 3,
+            zstd_level: DEFAULT_ZSTD_LEVEL,
         }
     }
 }

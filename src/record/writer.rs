@@ -33,6 +33,13 @@ pub fn code_version() -> String {
     }
 }
 
+/// The level as the mcap crate takes it. mcap 0.26 takes a `u32` and hands `level as i32` to
+/// zstd (`Writer::zstd_encoder`), so the wrapping cast here brings a negative (fast) level
+/// through unchanged; `negative_zstd_levels_reach_the_encoder` checks the chunks it writes.
+fn mcap_level(level: i32) -> u32 {
+    level as u32
+}
+
 /// Streams a run into an MCAP file. Call [`finish`](Self::finish) on every exit path; dropping
 /// the writer also finishes the file but swallows errors.
 pub struct RecordWriter {
@@ -77,7 +84,7 @@ impl RecordWriter {
         if opts.compression == Compression::Zstd {
             // Single-threaded compression (0 workers): the simulator's threads are busy with
             // physics, and output bytes do not depend on the machine's core count.
-            mopts = mopts.compression_level(opts.zstd_level).compression_threads(0);
+            mopts = mopts.compression_level(mcap_level(opts.zstd_level)).compression_threads(0);
         }
         let mut mcap = mopts.create(BufWriter::with_capacity(1 << 20, file))?;
 
@@ -195,4 +202,91 @@ pub(crate) fn scene_schema() -> SceneSchema {
 pub(crate) struct SceneSchema {
     pub name: String,
     pub data: Vec<u8>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::load::scan::next_record;
+    use crate::model::synthetic::synthetic_frame;
+    use crate::record::DEFAULT_ZSTD_LEVEL;
+
+    /// Literals_Block_Type of every compressed block in the zstd frames of `data` (0 raw,
+    /// 1 RLE, 2 Huffman-coded, 3 Huffman-coded with the previous block's table), from the
+    /// frame and block headers of RFC 8878.
+    fn literal_types(mut data: &[u8]) -> Vec<u8> {
+        let mut types = Vec::new();
+        while !data.is_empty() {
+            assert_eq!(data[..4], 0xFD2F_B528u32.to_le_bytes(), "a zstd frame");
+            let fhd = data[4];
+            let single = fhd & 0x20 != 0;
+            let fcs = match fhd >> 6 {
+                0 => usize::from(single),
+                1 => 2,
+                2 => 4,
+                _ => 8,
+            };
+            let dict = [0, 1, 2, 4][(fhd & 3) as usize];
+            let mut pos = 5 + usize::from(!single) + dict + fcs;
+            loop {
+                let h = u32::from_le_bytes([data[pos], data[pos + 1], data[pos + 2], 0]);
+                let (last, kind, size) = (h & 1 != 0, (h >> 1) & 3, (h >> 3) as usize);
+                pos += 3;
+                if kind == 2 {
+                    types.push(data[pos] & 3);
+                }
+                pos += if kind == 1 { 1 } else { size };
+                if last {
+                    break;
+                }
+            }
+            pos += if fhd & 4 != 0 { 4 } else { 0 };
+            data = &data[pos..];
+        }
+        types
+    }
+
+    /// The literal block types of every chunk of a recording written at `level`.
+    fn chunk_literal_types(level: i32) -> Vec<u8> {
+        let dir = std::env::temp_dir().join(format!("quadron-zstd-level-{}-{level}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("run.mcap");
+        let opts = WriteOptions { overwrite: true, zstd_level: level, ..Default::default() };
+        let mut w = RecordWriter::create(&path, opts).unwrap();
+        for f in 0..3 {
+            w.write_frame(&synthetic_frame(400, 1000, f, 7)).unwrap();
+        }
+        w.finish().unwrap();
+        let data = std::fs::read(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let mut pos = 8; // the magic
+        let mut types = Vec::new();
+        let mut chunks = 0;
+        while let Some((op, start, end)) = next_record(&data, &mut pos) {
+            if op != mcap::records::op::CHUNK {
+                continue;
+            }
+            chunks += 1;
+            let body = &data[start..end];
+            // start and end time, uncompressed size (u64 each), CRC (u32), compression (string)
+            let name_len = u32::from_le_bytes(body[28..32].try_into().unwrap()) as usize;
+            assert_eq!(&body[32..32 + name_len], b"zstd");
+            let records = &body[32 + name_len + 8..];
+            types.extend(literal_types(records));
+        }
+        assert!(chunks >= 3, "one chunk a frame at least, got {chunks}");
+        types
+    }
+
+    #[test]
+    fn negative_zstd_levels_reach_the_encoder() {
+        // the default (−1) stores every block's literals raw …
+        assert_eq!(WriteOptions::default().zstd_level, -1);
+        let fast = chunk_literal_types(DEFAULT_ZSTD_LEVEL);
+        assert!(!fast.is_empty(), "the chunks hold compressed blocks");
+        assert!(fast.iter().all(|&t| t == 0 || t == 1), "literal block types at level -1: {fast:?}");
+        // … where level 3 Huffman-codes them (so the check above can fail)
+        let normal = chunk_literal_types(3);
+        assert!(normal.iter().any(|&t| t >= 2), "literal block types at level 3: {normal:?}");
+    }
 }
