@@ -96,6 +96,59 @@ impl EulerCounts {
     }
 }
 
+/// What tracing one boundary walk gives: where its half-edges end in `he`, how many leave a
+/// wall, twice its polygon's signed area \[m²\] and the sums of its points \[m\].
+struct Walk {
+    end: usize,
+    walls: usize,
+    a2: f64,
+    sx: f64,
+    sy: f64,
+}
+
+/// Trace the walk through `start` (its face number `w`): mark `face_of`, write its half-edges
+/// to `he[first..]` in order (a slice written by index: the loop calls nothing, not even a
+/// push's growth path, so that fewer of its values live on the stack).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn walk_face(
+    start: usize,
+    w: u32,
+    next: &[u32],
+    px: &[f64],
+    py: &[f64],
+    face_of: &mut [u32],
+    he: &mut [std::mem::MaybeUninit<u32>],
+    first: usize,
+    wall_edges: usize,
+) -> Walk {
+    let mut j = first;
+    let mut e = start;
+    let mut walls = 0usize;
+    let mut a2 = 0.0;
+    let (mut sx, mut sy) = (0.0, 0.0);
+    let (x0, y0) = (px[start], py[start]);
+    // the point of e, carried over from the previous step (each point is loaded once)
+    let (mut xe, mut ye) = (x0, y0);
+    loop {
+        face_of[e] = w;
+        he[j].write(e as u32);
+        j += 1;
+        walls += usize::from(e >= wall_edges);
+        let nx = next[e] as usize;
+        let (xn, yn) = (px[nx], py[nx]);
+        sx += xe;
+        sy += ye;
+        // shoelace relative to the first point (better conditioning)
+        a2 += (xe - x0) * (yn - y0) - (xn - x0) * (ye - y0);
+        (e, xe, ye) = (nx, xn, yn);
+        if e == start {
+            break;
+        }
+    }
+    Walk { end: j, walls, a2, sx, sy }
+}
+
 impl Faces {
     /// Trace and classify all faces of the network.
     pub fn trace(net: &Network) -> Faces {
@@ -103,8 +156,10 @@ impl Faces {
         let mut face_of = vec![u32::MAX; h];
         let mut off = Vec::with_capacity(h / 3 + 8);
         // every half-edge lies on exactly one walk (`next` is a permutation): h entries in all,
-        // pushed in order (nothing zero-filled first)
-        let mut he = Vec::with_capacity(h);
+        // written in order into the spare capacity (nothing zero-filled first, and no push in
+        // the walk's loop: a push's call to grow the vector, even never taken, made the compiler
+        // keep the loop's sums on the stack)
+        let mut he: Vec<u32> = Vec::with_capacity(h);
         let mut kind = Vec::with_capacity(h / 3 + 8);
         let mut order = Vec::with_capacity(h / 3 + 8);
         let mut signed_area = Vec::with_capacity(h / 3 + 8);
@@ -115,56 +170,43 @@ impl Faces {
         let wall_edges = net.off[net.n] as usize;
         // the columns resliced to h: one bounds check of a half-edge serves all of them
         let (next, px, py, face_of_h) = (&net.next[..h], &net.px[..h], &net.py[..h], &mut face_of[..h]);
+        let he_s = &mut he.spare_capacity_mut()[..h];
+        // entries of `he` written so far (all of he_s[..len] is initialised)
+        let mut len = 0usize;
         off.push(0u32);
         for start in 0..h {
             if face_of_h[start] != u32::MAX {
                 continue;
             }
             let w = kind.len() as u32;
-            let first = he.len();
-            let mut e = start;
-            let mut walls = 0usize;
-            let mut a2 = 0.0;
-            let (mut sx, mut sy) = (0.0, 0.0);
-            let (x0, y0) = (px[start], py[start]);
-            // the point of e, carried over from the previous step (each point is loaded once)
-            let (mut xe, mut ye) = (x0, y0);
-            loop {
-                face_of_h[e] = w;
-                he.push(e as u32);
-                walls += usize::from(e >= wall_edges);
-                let nx = next[e] as usize;
-                let (xn, yn) = (px[nx], py[nx]);
-                sx += xe;
-                sy += ye;
-                // shoelace relative to the first point (better conditioning)
-                a2 += (xe - x0) * (yn - y0) - (xn - x0) * (ye - y0);
-                (e, xe, ye) = (nx, xn, yn);
-                if e == start {
-                    break;
-                }
-            }
-            let len = he.len();
-            let grains = (len - first - walls) as u32;
-            let k = if walls > 0 {
+            let first = len;
+            let walk = walk_face(start, w, next, px, py, face_of_h, he_s, len, wall_edges);
+            len = walk.end;
+            // SAFETY: he_s[..len] is initialised (walk_face wrote first..end), within capacity
+            let walk_he = unsafe { &*(&he_s[first..len] as *const [std::mem::MaybeUninit<u32>] as *const [u32]) };
+            let grains = (len - first - walk.walls) as u32;
+            let k = if walk.walls > 0 {
                 if grains > 0 { FaceKind::Wall } else { FaceKind::Outer }
-            } else if a2 > 0.0 {
+            } else if walk.a2 > 0.0 {
                 FaceKind::Interior
             } else {
                 FaceKind::Outer
             };
             let mut fl = 0u16;
             if k == FaceKind::Interior {
-                fl = simple.flags(net, &he[first..len], w);
+                fl = simple.flags(net, walk_he, w);
             }
             kind.push(k);
             order.push(grains);
-            signed_area.push(0.5 * a2);
+            signed_area.push(0.5 * walk.a2);
             flags.push(fl);
             let steps = (len - first) as f64;
-            mean.push([sx / steps, sy / steps]);
+            mean.push([walk.sx / steps, walk.sy / steps]);
             off.push(len as u32);
         }
+        // SAFETY: the walks wrote he_s[..len] in order, each entry once (walk_face indexes
+        // he_s, so len <= h, the capacity)
+        unsafe { he.set_len(len) };
         Faces { off, he, kind, order, signed_area, flags, mean, face_of }
     }
 
