@@ -9,8 +9,8 @@
 //! and the worker writing the tables only appends whole row groups of such pages to the file
 //! (`ParquetSink::write_pages` in [`crate::tables`]). The pages are written straight from the
 //! analysis columns ([`TableLayout::encode`]: format version 1 data pages of optional columns,
-//! as polars writes them, compressed by polars' codec, but for the constant columns, whose LZ4
-//! block is written directly: `constant_page`); building a DataFrame per frame and running it
+//! as polars writes them, uncompressed but for the constant columns, whose LZ4 block is written
+//! directly: `constant_page`); building a DataFrame per frame and running it
 //! through polars' generic array encoder cost more than the encoding itself.
 //!
 //! **Encoding.** DELTA_BINARY_PACKED for the varying integer columns (`k`, `flags`, `id`,
@@ -26,14 +26,22 @@
 //! ([`float_nulls`]: definition levels, then only the defined values); a column without NaN
 //! gets the same bytes as before nulls.
 //!
-//! **Compression** ([`COMPRESSION`]): LZ4_RAW, the codec `cells analyze` always wrote, the
-//! fastest standard Parquet codec (compressing and reading). It shrinks the run-constant columns
-//! ~100×. The Float32 columns are stored uncompressed: LZ4 gains nothing on dense physical
-//! values (on the 400-frame bench file it made them 0.4 % *larger*) and costed ~5 % of the CPU
-//! time; zstd (default level) shrank cells.parquet by 15 % for 1.6× the CPU time of the whole
-//! analysis. (Until session 10 the ellipse and orientation columns held NaN for k = 3 cells and
-//! were LZ4-compressed, at ~40 instructions a value.) Parquet allows a codec per column chunk,
-//! and the files are standard Parquet (format version 1 pages) that polars and pyarrow read.
+//! **Compression.** Only the run-constant columns are compressed: LZ4_RAW ([`COMPRESSION`], the
+//! fastest standard Parquet codec), which shrinks them ~100× (`constant_page` writes their LZ4
+//! block directly). The other pages are stored uncompressed:
+//! * the Float32 columns: LZ4 gains nothing on dense physical values (on the 400-frame bench
+//!   file it made them 0.4 % *larger*) and cost ~5 % of the CPU time; zstd (default level)
+//!   shrank cells.parquet by 15 % for 1.6× the CPU time of the whole analysis. (Until session
+//!   10 the ellipse and orientation columns held NaN for k = 3 cells and were LZ4-compressed,
+//!   at ~40 instructions a value.)
+//! * the delta-packed integer and the boolean columns (since session 15): LZ4 shrank them
+//!   little, as delta packing already stores a few bits a value. Without it cells.parquet grows
+//!   0.7 % and grains.parquet 1.4 % on the bench file, and `cells analyze` takes 1.3 % less CPU
+//!   time.
+//!
+//! Parquet allows a codec per column chunk, and the files are standard Parquet (format version
+//! 1 pages) that polars and pyarrow read. frames.parquet, a row per frame, is LZ4-compressed
+//! whole ([`encode`]).
 
 use polars::prelude::*;
 use polars_parquet::parquet::metadata::Descriptor;
@@ -48,7 +56,7 @@ use polars_parquet::write::{
 
 use crate::{delta_packed, float_nulls};
 
-/// Page compression of `cells.parquet` and `grains.parquet` (see the module docs).
+/// Page compression of the run-constant columns and of frames.parquet (see the module docs).
 pub const COMPRESSION: CompressionOptions = CompressionOptions::Lz4Raw;
 
 /// One frame's rows of one table as compressed Parquet data pages.
@@ -80,31 +88,33 @@ pub enum Values<'a> {
     F32(&'a [f64]),
 }
 
-/// A table's fixed layout: its schema and, per column, the Parquet type and the codec.
+/// A table's fixed layout: its schema and, per column, the Parquet type and whether a
+/// one-value page may be written as a constant LZ4 block.
 /// Encoding a frame's rows with it writes the pages straight from the analysis columns: no
 /// DataFrame, no intermediate arrays (building those and encoding them through the generic
 /// array path cost more than the encoding itself).
 pub struct TableLayout {
     schema: SchemaRef,
     types: Vec<PrimitiveType>,
-    codecs: Vec<CompressionOptions>,
+    /// Not a Float32 column: a page holding one value is written by `constant_page`.
+    constant: Vec<bool>,
 }
 
 impl TableLayout {
-    /// The layout of `schema`: Float32 columns uncompressed, the others [`COMPRESSION`] (see the
-    /// module docs).
+    /// The layout of `schema`: pages uncompressed, but for the one-value pages of the columns
+    /// that are not Float32 (see the module docs).
     pub fn new(schema: Schema) -> PolarsResult<TableLayout> {
         let parquet = to_parquet_schema(&schema.to_arrow(CompatLevel::newest()))?;
         let mut types = Vec::with_capacity(schema.len());
-        let mut codecs = Vec::with_capacity(schema.len());
+        let mut constant = Vec::with_capacity(schema.len());
         for field in parquet.fields() {
             let ParquetType::PrimitiveType(t) = field else {
                 polars_bail!(ComputeError: "frame table: nested column {}", field.get_field_info().name);
             };
-            codecs.push(if t.physical_type == PhysicalType::Float { CompressionOptions::Uncompressed } else { COMPRESSION });
+            constant.push(t.physical_type != PhysicalType::Float);
             types.push(t.clone());
         }
-        Ok(TableLayout { schema: SchemaRef::new(schema), types, codecs })
+        Ok(TableLayout { schema: SchemaRef::new(schema), types, constant })
     }
 
     /// Encode `rows` rows given column by column in schema order (slices of length `rows`).
@@ -115,10 +125,10 @@ impl TableLayout {
         let mut out = Vec::new();
         if rows > 0 {
             out.reserve(columns.len());
-            for ((values, t), &codec) in columns.iter().zip(&self.types).zip(&self.codecs) {
+            for ((values, t), &may_be_constant) in columns.iter().zip(&self.types).zip(&self.constant) {
                 let page = match constant(*values) {
-                    Some(one) if codec == CompressionOptions::Lz4Raw && rows >= 16 && one.len() <= u16::MAX as usize => constant_page(rows, &one, t)?,
-                    _ => compress(page(rows, *values, t)?, Vec::new(), codec)?,
+                    Some(one) if may_be_constant && rows >= 16 && one.len() <= u16::MAX as usize => constant_page(rows, &one, t)?,
+                    _ => compress(page(rows, *values, t)?, Vec::new(), CompressionOptions::Uncompressed)?,
                 };
                 out.push(vec![page]);
             }

@@ -4,7 +4,8 @@
 //! f32 — while `time`, `strain` and all of frames.parquet are Float64. An undefined Float32 value
 //! is **null** (NaN in the analysis: e.g. no ellipse for a k = 3 cell or a failed fit, no stress
 //! for a rattler), so polars' and pyarrow's aggregates skip it; pandas reads it as NaN.
-//! Compression lz4 (Float32 columns uncompressed), no column statistics (both for write speed);
+//! Pages uncompressed but for the run-constant columns (lz4) and frames.parquet (lz4), no column
+//! statistics (both for write speed; see [`crate::table_pages`]);
 //! the cells and grains rows of each frame are encoded into Parquet pages on the worker that
 //! analysed it ([`crate::table_pages`]: encodings and codecs explained there). Three tables, one
 //! row group per flushed batch, shared by all runs of one `cells analyze` call (each run flushes
