@@ -129,7 +129,8 @@ pub struct BenchArgs {
     pub compression: quadron::record::Compression,
     /// Times the analysis of the same recording is timed; the report gives the medians over
     /// them and the fastest and slowest run (this host's speed varies by up to 2× within
-    /// minutes: one run says little).
+    /// minutes: one run says little). Each is followed by a round with the stage timers on,
+    /// for the split by stage (their clock reads are kept out of the timed rounds).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
     pub rounds: u32,
     /// Print the result as JSON on stdout.

@@ -5,9 +5,13 @@
 //! It builds a few distinct packings ([`crate::bench::jittered_lattice`], or discs from
 //! `--packing FILE`), writes `--frames` frames of them to an MCAP through the root crate's
 //! `RecordWriter` (zstd as `sim` records, or `--compression`; not timed), then times `cells analyze` on that file
-//! (wall clock, all worker threads), `--rounds` times, each time into an empty folder. Stage times are CPU time summed over
-//! threads (thread CPU clocks, [`crate::cpu_clock`]). With several rounds every figure is the
-//! median over the rounds, taken figure by figure.
+//! (wall clock, all worker threads), `--rounds` times, each time into an empty folder.
+//!
+//! The split by stage comes from rounds of their own, one after each timed round, with the stage
+//! timers on: they are thread CPU clocks ([`crate::cpu_clock`]), summed over threads, and a
+//! clock read is a system call (≈ 1 µs on the project machine, ≈ 20 a frame), which the
+//! end-to-end figures should not carry: `cells analyze` runs without them. With several rounds
+//! every figure is the median over the rounds, taken figure by figure.
 
 use std::time::Instant;
 
@@ -38,6 +42,8 @@ pub struct BenchResult {
     pub contacts_per_second: f64,
     /// Contacts per second of the slowest and of the fastest round.
     pub contacts_per_second_range: [f64; 2],
+    /// Median contacts per second of the rounds with the stage timers on (those of `stages`).
+    pub contacts_per_second_timed: f64,
     /// User + system CPU seconds of the process during the analysis (from /proc/self/stat), and
     /// contacts per CPU second: robust against other load on the machine.
     pub cpu_seconds: Option<f64>,
@@ -140,38 +146,42 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         with_grains: true,
         batch_per_worker: 4,
         scene: None,
-        time_stages: true,
+        time_stages: false,
     };
+    let timed_cfg = RunConfig { time_stages: true, ..cfg.clone() };
     let out = dir.join("tables");
-    let mut rounds = Vec::new();
+    // (wall s, CPU s, stage times) of the rounds, and of the rounds with stage timers
+    let (mut rounds, mut timed) = (Vec::new(), Vec::new());
     let mut last = None;
     for _ in 0..args.rounds {
-        // every round analyses into an empty folder, as a first analysis does: the previous
-        // round's tables are removed here, untimed (replacing them would add the file system's
-        // cost of dropping ≈ 90 MB of page cache to the round)
-        match std::fs::remove_dir_all(&out) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).with_context(|| format!("cannot remove {}", out.display())),
-            _ => {}
+        for (cfg, into) in [(&cfg, &mut rounds), (&timed_cfg, &mut timed)] {
+            // every round analyses into an empty folder, as a first analysis does: the previous
+            // round's tables are removed here, untimed (replacing them would add the file
+            // system's cost of dropping ≈ 90 MB of page cache to the round)
+            match std::fs::remove_dir_all(&out) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e).with_context(|| format!("cannot remove {}", out.display())),
+                _ => {}
+            }
+            let cpu0 = process_cpu_seconds();
+            let t0 = Instant::now();
+            let (summary, outcomes) = pool.install(|| analyze_files(&[mcap.clone()], &out, cfg, false))?;
+            let wall = t0.elapsed().as_secs_f64();
+            let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
+            let o = outcomes.into_iter().next().flatten().context("the benchmark run failed")?;
+            into.push((wall, cpu, o.times.stages()));
+            last = Some((summary, o));
         }
-        let cpu0 = process_cpu_seconds();
-        let t0 = Instant::now();
-        let (summary, outcomes) = pool.install(|| analyze_files(&[mcap.clone()], &out, &cfg, false))?;
-        let wall = t0.elapsed().as_secs_f64();
-        let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
-        let o = outcomes.into_iter().next().flatten().context("the benchmark run failed")?;
-        rounds.push((wall, cpu, o.times.stages()));
-        last = Some((summary, o));
     }
     let (summary, o) = last.context("no round ran")?;
     let s = &summary.runs[0];
     let c = o.contacts as f64;
     let wall = median(rounds.iter().map(|r| r.0).collect());
     let cpu = rounds.iter().map(|r| r.1).collect::<Option<Vec<f64>>>().map(median);
-    let stage_ns: Vec<(String, f64)> = rounds[0]
+    let stage_ns: Vec<(String, f64)> = timed[0]
         .2
         .iter()
         .enumerate()
-        .map(|(k, &(name, _))| (name.to_string(), median(rounds.iter().map(|r| r.2[k].1 as f64).collect()) / c))
+        .map(|(k, &(name, _))| (name.to_string(), median(timed.iter().map(|r| r.2[k].1 as f64).collect()) / c))
         .collect();
     let total: f64 = stage_ns.iter().map(|x| x.1).sum();
     let (fastest, slowest) = rounds.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.0), b.max(r.0)));
@@ -187,6 +197,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         wall_seconds: wall,
         contacts_per_second: c / wall,
         contacts_per_second_range: [c / slowest, c / fastest],
+        contacts_per_second_timed: c / median(timed.iter().map(|r| r.0).collect()),
         cpu_seconds: cpu,
         contacts_per_cpu_second: cpu.map(|t| c / t),
         stages: stage_ns.into_iter().map(|(n, ns)| (n, ns, ns / total)).collect(),
@@ -213,6 +224,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         if let (Some(t), Some(r)) = (r.cpu_seconds, r.contacts_per_cpu_second) {
             println!("CPU: {t:.3} s user+sys, {:.2} M contacts per CPU second", r / 1e6);
         }
+        println!(
+            "split by stage, from {} more round(s) with stage timers on ({:.2} M contacts/s):",
+            timed.len(),
+            r.contacts_per_second_timed / 1e6
+        );
         println!("{:<10} {:>12} {:>8}", "stage", "CPU ns/contact", "share");
         for (n, ns, sh) in &r.stages {
             println!("{:<10} {:>12.1} {:>7.1}%", n, ns, 100.0 * sh);
