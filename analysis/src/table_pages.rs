@@ -47,7 +47,7 @@ use polars::prelude::*;
 use polars_parquet::parquet::metadata::Descriptor;
 use polars_parquet::parquet::compression::Compression;
 use polars_parquet::parquet::page::{CompressedDataPage, DataPage, DataPageHeader, DataPageHeaderV1};
-use polars_parquet::parquet::schema::types::{PhysicalType, PrimitiveType};
+use polars_parquet::parquet::schema::types::PrimitiveType;
 use polars_parquet::parquet::CowBuffer;
 use polars_parquet::write::{
     array_to_columns, compress, to_parquet_schema, write_def_levels, CompressedPage, CompressionOptions, Encoding, Page, ParquetType,
@@ -88,33 +88,28 @@ pub enum Values<'a> {
     F32(&'a [f64]),
 }
 
-/// A table's fixed layout: its schema and, per column, the Parquet type and whether a
-/// one-value page may be written as a constant LZ4 block.
+/// A table's fixed layout: its schema and, per column, the Parquet type.
 /// Encoding a frame's rows with it writes the pages straight from the analysis columns: no
 /// DataFrame, no intermediate arrays (building those and encoding them through the generic
 /// array path cost more than the encoding itself).
 pub struct TableLayout {
     schema: SchemaRef,
     types: Vec<PrimitiveType>,
-    /// Not a Float32 column: a page holding one value is written by `constant_page`.
-    constant: Vec<bool>,
 }
 
 impl TableLayout {
-    /// The layout of `schema`: pages uncompressed, but for the one-value pages of the columns
-    /// that are not Float32 (see the module docs).
+    /// The layout of `schema` (pages uncompressed but for the one-value columns, LZ4: see the
+    /// module docs).
     pub fn new(schema: Schema) -> PolarsResult<TableLayout> {
         let parquet = to_parquet_schema(&schema.to_arrow(CompatLevel::newest()))?;
         let mut types = Vec::with_capacity(schema.len());
-        let mut constant = Vec::with_capacity(schema.len());
         for field in parquet.fields() {
             let ParquetType::PrimitiveType(t) = field else {
                 polars_bail!(ComputeError: "frame table: nested column {}", field.get_field_info().name);
             };
-            constant.push(t.physical_type != PhysicalType::Float);
             types.push(t.clone());
         }
-        Ok(TableLayout { schema: SchemaRef::new(schema), types, constant })
+        Ok(TableLayout { schema: SchemaRef::new(schema), types })
     }
 
     /// Encode `rows` rows given column by column in schema order (slices of length `rows`).
@@ -125,10 +120,15 @@ impl TableLayout {
         let mut out = Vec::new();
         if rows > 0 {
             out.reserve(columns.len());
-            for ((values, t), &may_be_constant) in columns.iter().zip(&self.types).zip(&self.constant) {
+            for (values, t) in columns.iter().zip(&self.types) {
+                // a column keeps one codec in every frame (Parquet wants one per column chunk,
+                // and a row group holds the pages of several frames): LZ4 for the one-value
+                // columns, also where their page is too short for `constant_page`, and none
+                // for the others
                 let page = match constant(*values) {
-                    Some(one) if may_be_constant && rows >= 16 && one.len() <= u16::MAX as usize => constant_page(rows, &one, t)?,
-                    _ => compress(page(rows, *values, t)?, Vec::new(), CompressionOptions::Uncompressed)?,
+                    Some(one) if rows >= 16 && one.len() <= u16::MAX as usize => constant_page(rows, &one, t)?,
+                    Some(_) => compress(page(rows, *values, t)?, Vec::new(), COMPRESSION)?,
+                    None => compress(page(rows, *values, t)?, Vec::new(), CompressionOptions::Uncompressed)?,
                 };
                 out.push(vec![page]);
             }
@@ -360,6 +360,47 @@ mod tests {
                 assert_eq!(got, want, "{name}, {rows} rows");
             }
         }
+    }
+
+    /// Frames of fewer than 16 rows (no constant page: their one-value columns are PLAIN pages)
+    /// and of more share a row group: every column chunk must keep one codec (polars refuses to
+    /// write "pages within a column chunk compressed with different codecs"; it did for a `tiny`
+    /// run at `--min-contacts 3` when only the constant pages kept LZ4).
+    #[test]
+    fn regression_frames_below_and_above_16_rows_share_a_row_group() {
+        let schema = Schema::from_iter([
+            Field::new("run".into(), DataType::String),
+            Field::new("t".into(), DataType::Float64),
+            Field::new("k".into(), DataType::UInt32),
+            Field::new("b".into(), DataType::Boolean),
+            Field::new("x".into(), DataType::Float32),
+        ]);
+        let layout = TableLayout::new(schema.clone()).unwrap();
+        let mut merged: Option<TablePages> = None;
+        let mut want_k = Vec::new();
+        for (rows, t) in [(5usize, 0.5), (20, 0.75), (3, 1.0)] {
+            let k: Vec<u32> = (0..rows as u32).map(|i| 3 + i % 4).collect();
+            let b: Vec<bool> = (0..rows).map(|i| i % 3 == 0).collect();
+            let x: Vec<f64> = (0..rows).map(|i| i as f64 * 0.5).collect();
+            let p = layout.encode(rows, &[Values::Str("run-a"), Values::F64(t), Values::Delta(&k), Values::Bool(&b), Values::F32(&x)]).unwrap();
+            want_k.extend(k);
+            match &mut merged {
+                None => merged = Some(p),
+                Some(m) => {
+                    for (dst, src) in m.columns.iter_mut().zip(p.columns) {
+                        dst.extend(src);
+                    }
+                    m.rows += p.rows;
+                }
+            }
+        }
+        let df = round_trip(&schema, merged.unwrap());
+        assert_eq!(df.height(), 28);
+        let col = |n: &str| df.column(n).unwrap().as_materialized_series().clone();
+        assert!(col("run").str().unwrap().iter().all(|s| s == Some("run-a")));
+        let t: Vec<f64> = col("t").f64().unwrap().iter().flatten().collect();
+        assert_eq!(t, [vec![0.5; 5], vec![0.75; 20], vec![1.0; 3]].concat());
+        assert_eq!(col("k").u32().unwrap().iter().flatten().collect::<Vec<_>>(), want_k);
     }
 
     #[test]
