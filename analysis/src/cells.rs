@@ -33,6 +33,8 @@
 //! which tends to the bulk value 2z/(z − 2) as the boundary terms L/N ∼ N^(−1/2) and C/N vanish.
 //! [`KRelation`] holds both sides.
 
+use std::mem::MaybeUninit;
+
 use crate::network::Network;
 
 /// Cell flag: the boundary walk passes a grain twice or the polygon intersects itself.
@@ -75,6 +77,14 @@ pub struct Faces {
     pub mean: Vec<[f64; 2]>,
     /// Walk of each half-edge.
     pub face_of: Vec<u32>,
+    /// The walks' points in walk order, parallel to `he` (each half-edge's point: a contact
+    /// point, or a box corner) \[m\], and the vertex each half-edge leaves (`Network::from`):
+    /// the grain (or wall) the walk passes between the previous point and this one. Written while
+    /// tracing, they are read in order by the simplicity test, the quadrons and the cell loop
+    /// instead of gathered through `he` three times.
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub origin: Vec<u32>,
 }
 
 /// Counts for Euler's relation.
@@ -106,22 +116,40 @@ struct Walk {
     sy: f64,
 }
 
-/// Trace the walk through `start` (its face number `w`): mark `face_of`, write its half-edges
-/// to `he[first..]` in order (a slice written by index: the loop calls nothing, not even a
-/// push's growth path, so that fewer of its values live on the stack).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn walk_face(
-    start: usize,
-    w: u32,
-    next: &[u32],
-    px: &[f64],
-    py: &[f64],
-    face_of: &mut [u32],
-    he: &mut [std::mem::MaybeUninit<u32>],
-    first: usize,
+/// What [`walk_face`] reads: the network's columns resliced to its h half-edges, and the first
+/// half-edge leaving a wall.
+struct WalkInput<'a> {
+    next: &'a [u32],
+    px: &'a [f64],
+    py: &'a [f64],
+    from: &'a [u32],
     wall_edges: usize,
-) -> Walk {
+}
+
+/// Where [`walk_face`] writes: the spare capacity of the columns `he`, `x`, `y`, `origin`.
+struct WalkOutput<'a> {
+    he: &'a mut [MaybeUninit<u32>],
+    x: &'a mut [MaybeUninit<f64>],
+    y: &'a mut [MaybeUninit<f64>],
+    origin: &'a mut [MaybeUninit<u32>],
+}
+
+/// The first entries of a column's spare capacity, once written.
+///
+/// # Safety
+/// Every entry of `s` must have been written.
+unsafe fn written<T>(s: &[MaybeUninit<T>]) -> &[T] {
+    // SAFETY: MaybeUninit<T> has T's layout, and the caller vouches that all of s is initialised
+    unsafe { &*(s as *const [MaybeUninit<T>] as *const [T]) }
+}
+
+/// Trace the walk through `start` (its face number `w`): mark `face_of`, write its half-edges,
+/// their points and origins to the columns from entry `first` on, in order (slices written by
+/// index: the loop calls nothing, not even a push's growth path, so that fewer of its values
+/// live on the stack).
+#[inline(always)]
+fn walk_face(start: usize, w: u32, input: &WalkInput, face_of: &mut [u32], out: &mut WalkOutput, first: usize) -> Walk {
+    let WalkInput { next, px, py, from, wall_edges } = *input;
     let mut j = first;
     let mut e = start;
     let mut walls = 0usize;
@@ -132,7 +160,10 @@ fn walk_face(
     let (mut xe, mut ye) = (x0, y0);
     loop {
         face_of[e] = w;
-        he[j].write(e as u32);
+        out.he[j].write(e as u32);
+        out.x[j].write(xe);
+        out.y[j].write(ye);
+        out.origin[j].write(from[e]);
         j += 1;
         walls += usize::from(e >= wall_edges);
         let nx = next[e] as usize;
@@ -156,10 +187,12 @@ impl Faces {
         let mut face_of = vec![u32::MAX; h];
         let mut off = Vec::with_capacity(h / 3 + 8);
         // every half-edge lies on exactly one walk (`next` is a permutation): h entries in all,
-        // written in order into the spare capacity (nothing zero-filled first, and no push in
-        // the walk's loop: a push's call to grow the vector, even never taken, made the compiler
-        // keep the loop's sums on the stack)
+        // written in order into the spare capacity of `he`, `x`, `y` and `origin` (nothing
+        // zero-filled first, and no push in the walk's loop: a push's call to grow the vector,
+        // even never taken, made the compiler keep the loop's sums on the stack)
         let mut he: Vec<u32> = Vec::with_capacity(h);
+        let (mut x, mut y): (Vec<f64>, Vec<f64>) = (Vec::with_capacity(h), Vec::with_capacity(h));
+        let mut origin: Vec<u32> = Vec::with_capacity(h);
         let mut kind = Vec::with_capacity(h / 3 + 8);
         let mut order = Vec::with_capacity(h / 3 + 8);
         let mut signed_area = Vec::with_capacity(h / 3 + 8);
@@ -169,9 +202,15 @@ impl Faces {
         // half-edges are stored vertex by vertex, grains first: those from a wall come last
         let wall_edges = net.off[net.n] as usize;
         // the columns resliced to h: one bounds check of a half-edge serves all of them
-        let (next, px, py, face_of_h) = (&net.next[..h], &net.px[..h], &net.py[..h], &mut face_of[..h]);
-        let he_s = &mut he.spare_capacity_mut()[..h];
-        // entries of `he` written so far (all of he_s[..len] is initialised)
+        let input = WalkInput { next: &net.next[..h], px: &net.px[..h], py: &net.py[..h], from: &net.from[..h], wall_edges };
+        let face_of_h = &mut face_of[..h];
+        let mut out = WalkOutput {
+            he: &mut he.spare_capacity_mut()[..h],
+            x: &mut x.spare_capacity_mut()[..h],
+            y: &mut y.spare_capacity_mut()[..h],
+            origin: &mut origin.spare_capacity_mut()[..h],
+        };
+        // entries of the four columns written so far
         let mut len = 0usize;
         off.push(0u32);
         for start in 0..h {
@@ -180,10 +219,8 @@ impl Faces {
             }
             let w = kind.len() as u32;
             let first = len;
-            let walk = walk_face(start, w, next, px, py, face_of_h, he_s, len, wall_edges);
+            let walk = walk_face(start, w, &input, face_of_h, &mut out, len);
             len = walk.end;
-            // SAFETY: he_s[..len] is initialised (walk_face wrote first..end), within capacity
-            let walk_he = unsafe { &*(&he_s[first..len] as *const [std::mem::MaybeUninit<u32>] as *const [u32]) };
             let grains = (len - first - walk.walls) as u32;
             let k = if walk.walls > 0 {
                 if grains > 0 { FaceKind::Wall } else { FaceKind::Outer }
@@ -194,7 +231,9 @@ impl Faces {
             };
             let mut fl = 0u16;
             if k == FaceKind::Interior {
-                fl = simple.flags(net, walk_he, w);
+                // SAFETY: walk_face wrote entries first..len of the columns
+                let (o, px, py) = unsafe { (written(&out.origin[first..len]), written(&out.x[first..len]), written(&out.y[first..len])) };
+                fl = simple.flags(o, px, py, w);
             }
             kind.push(k);
             order.push(grains);
@@ -204,10 +243,15 @@ impl Faces {
             mean.push([walk.sx / steps, walk.sy / steps]);
             off.push(len as u32);
         }
-        // SAFETY: the walks wrote he_s[..len] in order, each entry once (walk_face indexes
-        // he_s, so len <= h, the capacity)
-        unsafe { he.set_len(len) };
-        Faces { off, he, kind, order, signed_area, flags, mean, face_of }
+        // SAFETY: the walks wrote entries 0..len of the four columns, in order, each once
+        // (walk_face indexes the spare slices, so len <= h, their capacity)
+        unsafe {
+            he.set_len(len);
+            x.set_len(len);
+            y.set_len(len);
+            origin.set_len(len);
+        }
+        Faces { off, he, kind, order, signed_area, flags, mean, face_of, x, y, origin }
     }
 
     /// Number of walks.
@@ -222,7 +266,12 @@ impl Faces {
 
     /// Half-edges of walk w.
     pub fn walk(&self, w: usize) -> &[u32] {
-        &self.he[self.off[w] as usize..self.off[w + 1] as usize]
+        &self.he[self.range(w)]
+    }
+
+    /// Entries of walk w in `he`, `x`, `y` and `origin`.
+    pub fn range(&self, w: usize) -> std::ops::Range<usize> {
+        self.off[w] as usize..self.off[w + 1] as usize
     }
 
     /// Euler counts of the network these faces were traced on.
@@ -330,12 +379,13 @@ impl SimplicityScratch {
         SimplicityScratch { stamp: vec![0; vertices], pts: Vec::with_capacity(32) }
     }
 
-    /// [`NON_SIMPLE`] and [`REPEATED_GRAIN`] flags of walk number `id`.
-    fn flags(&mut self, net: &Network, walk: &[u32], id: u32) -> u16 {
-        let k = walk.len();
+    /// [`NON_SIMPLE`] and [`REPEATED_GRAIN`] flags of walk number `id`, given its half-edges'
+    /// origins and points in walk order.
+    fn flags(&mut self, origin: &[u32], x: &[f64], y: &[f64], id: u32) -> u16 {
+        let k = origin.len();
         let mark = id + 1;
-        for &e in walk {
-            let g = net.from[e as usize] as usize;
+        for &g in origin {
+            let g = g as usize;
             if self.stamp[g] == mark {
                 return REPEATED_GRAIN | NON_SIMPLE;
             }
@@ -345,7 +395,7 @@ impl SimplicityScratch {
             return 0;
         }
         self.pts.clear();
-        self.pts.extend(walk.iter().map(|&e| [net.px[e as usize], net.py[e as usize]]));
+        self.pts.extend(x.iter().zip(y).map(|(&x, &y)| [x, y]));
         self.pts.push(self.pts[0]);
         let p = &self.pts;
         if clearly_convex(p) {
@@ -446,18 +496,6 @@ mod tests {
         }
     }
 
-    /// A walk over grains 0..k whose half-edge i leaves grain `from[i]` at point `pts[i]`.
-    fn walk_net(from: &[u32], pts: &[[f64; 2]]) -> Network {
-        Network {
-            n: 8,
-            off: vec![0; 13],
-            from: from.to_vec(),
-            px: pts.iter().map(|p| p[0]).collect(),
-            py: pts.iter().map(|p| p[1]).collect(),
-            ..Default::default()
-        }
-    }
-
     /// The slow half of the simplicity test: does any pair of non-adjacent sides cross or touch?
     fn any_sides_cross(p: &[[f64; 2]]) -> bool {
         let k = p.len() - 1;
@@ -537,16 +575,32 @@ mod tests {
     #[test]
     fn simplicity_flags_of_square_bowtie_and_repeat() {
         let mut s = SimplicityScratch::new(12);
-        let square = walk_net(&[0, 1, 2, 3], &[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
-        assert_eq!(s.flags(&square, &[0, 1, 2, 3], 0), 0);
-        let bowtie = walk_net(&[0, 1, 2, 3], &[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]);
-        assert_eq!(s.flags(&bowtie, &[0, 1, 2, 3], 1), NON_SIMPLE);
+        // a walk's origins and its points' x and y columns
+        let cols = |pts: &[[f64; 2]]| -> (Vec<f64>, Vec<f64>) { (pts.iter().map(|p| p[0]).collect(), pts.iter().map(|p| p[1]).collect()) };
+        let square = cols(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert_eq!(s.flags(&[0, 1, 2, 3], &square.0, &square.1, 0), 0);
+        let bowtie = cols(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert_eq!(s.flags(&[0, 1, 2, 3], &bowtie.0, &bowtie.1, 1), NON_SIMPLE);
         // touching: the fifth point lies on the first segment
-        let touch = walk_net(&[0, 1, 2, 3, 4], &[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 0.0]]);
-        assert_eq!(s.flags(&touch, &[0, 1, 2, 3, 4], 2), NON_SIMPLE);
-        let repeat = walk_net(&[0, 1, 0, 2], &[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
-        assert_eq!(s.flags(&repeat, &[0, 1, 2, 3], 3), REPEATED_GRAIN | NON_SIMPLE);
+        let touch = cols(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 0.0]]);
+        assert_eq!(s.flags(&[0, 1, 2, 3, 4], &touch.0, &touch.1, 2), NON_SIMPLE);
+        assert_eq!(s.flags(&[0, 1, 0, 2], &square.0, &square.1, 3), REPEATED_GRAIN | NON_SIMPLE);
         // the stamps of earlier walks do not leak into later ones
-        assert_eq!(s.flags(&square, &[0, 1, 2, 3], 4), 0);
+        assert_eq!(s.flags(&[0, 1, 2, 3], &square.0, &square.1, 4), 0);
+    }
+
+    /// The walk-order columns are the network's columns gathered through `he`.
+    #[test]
+    fn walk_columns_are_the_network_columns_in_walk_order() {
+        use crate::load::FrameView;
+        let f = crate::network::tests::triangle_on_floor();
+        let v = FrameView::new(&f).unwrap();
+        let net = Network::build(&v, &[true; 4]);
+        let faces = Faces::trace(&net);
+        assert_eq!(faces.he.len(), net.half_edges());
+        for (j, &e) in faces.he.iter().enumerate() {
+            let e = e as usize;
+            assert_eq!((faces.x[j], faces.y[j], faces.origin[j]), (net.px[e], net.py[e], net.from[e]));
+        }
     }
 }

@@ -79,13 +79,16 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
         let mut vo = 0;
         for c in 0..nc {
             let w = interior[c] as usize;
-            let walk = faces.walk(w);
-            let base = faces.off[w] as usize;
+            // the walk's origins and points, in walk order ([`Faces::x`])
+            let r = faces.range(w);
+            let origin = &faces.origin[r.clone()];
+            let k = origin.len();
+            let (wx, wy, a_pc) = (&faces.x[r.clone()][..k], &faces.y[r.clone()][..k], &q.a_pc[r][..k]);
             let (mut ws, mut s) = (0.0, [0.0f64; 3]);
             let mut area = 0.0;
             let mut flags = faces.flags[w];
-            for (&e, &apc) in walk.iter().zip(&q.a_pc[base..base + walk.len()]) {
-                let g = net.from[e as usize] as usize;
+            for (&g, &apc) in origin.iter().zip(a_pc) {
+                let g = g as usize;
                 area += apc;
                 if q.touches_outer[g] {
                     flags |= INCOMPLETE_AREA;
@@ -99,7 +102,6 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
                     s[a] += wt * gsig[g][a];
                 }
             }
-            let k = walk.len();
             if flags & NON_SIMPLE != 0 {
                 non_simple += 1;
             } else {
@@ -115,8 +117,7 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
             // touches no wall, so its vertices are contact points, recorded as f32 (not box
             // corners), and the f32 copy holds them exactly
             let verts = vo..vo + k;
-            for ((&e, x32), y32) in walk.iter().zip(&mut vx[verts.clone()]).zip(&mut vy[verts]) {
-                let (x, y) = (net.px[e as usize], net.py[e as usize]);
+            for (((&x, &y), x32), y32) in wx.iter().zip(wy).zip(&mut vx[verts.clone()]).zip(&mut vy[verts]) {
                 (*x32, *y32) = (x as f32, y as f32);
                 debug_assert!(*x32 as f64 == x && *y32 as f64 == y, "an interior cell's vertex is an f32 contact point");
             }

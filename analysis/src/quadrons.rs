@@ -114,35 +114,31 @@ pub fn quadrons(
     let mut touches_outer = vec![false; n];
     let mut wall_area = 0.0;
     {
-        // the half-edge columns resliced to h and the grain columns to n: one bounds check of
-        // an index serves every column of that length
-        let h = net.half_edges();
-        let (from, px, py) = (&net.from[..h], &net.px[..h], &net.py[..h]);
+        // the grain columns resliced to n: one bounds check of an index serves them all; the
+        // walks' points and origins are read in walk order ([`Faces::x`])
         let (gx, gy, a_p, touches_outer) = (&gx[..n], &gy[..n], &mut a_p[..n], &mut touches_outer[..n]);
         for w in 0..nw {
-            let walk = faces.walk(w);
+            let r = faces.range(w);
+            let origin = &faces.origin[r.clone()];
             if faces.kind[w] == FaceKind::Outer {
-                for &e in walk {
-                    let u = from[e as usize] as usize;
-                    if u < n {
-                        touches_outer[u] = true;
+                for &u in origin {
+                    if (u as usize) < n {
+                        touches_outer[u as usize] = true;
                     }
                 }
                 continue;
             }
-            let (x, y) = centroid_of(net, walk, centroid, faces.signed_area[w], faces.mean[w]);
+            let k = origin.len();
+            let (wx, wy) = (&faces.x[r.clone()][..k], &faces.y[r.clone()][..k]);
+            let (x, y) = centroid_of(wx, wy, centroid, faces.signed_area[w], faces.mean[w]);
             cx[w] = x;
             cy[w] = y;
-            let base = faces.off[w] as usize;
-            let k = walk.len();
-            let a_pc_w = &mut a_pc[base..base + k];
+            let a_pc_w = &mut a_pc[r][..k];
             // the point of the previous half-edge, carried over (each point is loaded once)
-            let ep = walk[k - 1] as usize;
-            let (mut xp, mut yp) = (px[ep], py[ep]);
-            for (i, &e) in walk.iter().enumerate() {
-                let e = e as usize;
-                let g = from[e] as usize;
-                let (xe, ye) = (px[e], py[e]);
+            let (mut xp, mut yp) = (wx[k - 1], wy[k - 1]);
+            for i in 0..k {
+                let g = origin[i] as usize;
+                let (xe, ye) = (wx[i], wy[i]);
                 let (dx, dy) = (xe - xp, ye - yp);
                 if g >= n {
                     wall_area += 0.5 * (dx * (y - yp) - dy * (x - xp));
@@ -158,19 +154,20 @@ pub fn quadrons(
     Quadrons { cx, cy, a_pc, a_p, touches_outer, wall_area, gx, gy }
 }
 
-/// The cell centroid; `mean` is the walk's vertex mean from [`Faces::mean`].
-fn centroid_of(net: &Network, walk: &[u32], how: CellCentroid, signed_area: f64, mean: [f64; 2]) -> (f64, f64) {
+/// The cell centroid of the walk with points (`x`, `y`); `mean` is its vertex mean from
+/// [`Faces::mean`].
+fn centroid_of(x: &[f64], y: &[f64], how: CellCentroid, signed_area: f64, mean: [f64; 2]) -> (f64, f64) {
     let mean = (mean[0], mean[1]);
     if how == CellCentroid::VertexMean || signed_area.abs() < 1e-300 {
         return mean;
     }
     // Area centroid relative to the vertex mean (conditioning).
     let (mut ax, mut ay) = (0.0, 0.0);
-    let len = walk.len();
+    let len = x.len();
     for i in 0..len {
-        let (e, f) = (walk[i] as usize, walk[(i + 1) % len] as usize);
-        let (x0, y0) = (net.px[e] - mean.0, net.py[e] - mean.1);
-        let (x1, y1) = (net.px[f] - mean.0, net.py[f] - mean.1);
+        let j = (i + 1) % len;
+        let (x0, y0) = (x[i] - mean.0, y[i] - mean.1);
+        let (x1, y1) = (x[j] - mean.0, y[j] - mean.1);
         let c = x0 * y1 - x1 * y0;
         ax += (x0 + x1) * c;
         ay += (y0 + y1) * c;
