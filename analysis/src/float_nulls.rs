@@ -54,22 +54,20 @@ pub fn encode(v: &[f64], out: &mut Vec<u8>) {
 
 /// The values of `v` as f32, appended to `out` (no NaN in `v`).
 ///
-/// Eight values at a time through a 32-byte array, appended whole: the compiler packs the
-/// conversions (`cvtpd2ps`, two values an instruction on x86-64's baseline), and the bytes are
-/// not zero-filled first.
+/// Written into the spare capacity, value by value as unaligned f32 stores: the compiler packs
+/// the conversions and the stores (`cvtpd2ps`, two values an instruction on x86-64's baseline),
+/// and the bytes are neither zero-filled first nor length-checked per value.
 fn put_values(out: &mut Vec<u8>, v: &[f64]) {
     out.reserve(4 * v.len());
-    let mut blocks = v.chunks_exact(8);
-    for b in &mut blocks {
-        let mut bytes = [0u8; 32];
-        for (dst, &x) in bytes.chunks_exact_mut(4).zip(b) {
-            dst.copy_from_slice(&(x as f32).to_le_bytes());
-        }
-        out.extend_from_slice(&bytes);
+    let start = out.len();
+    let dst = out.spare_capacity_mut()[..4 * v.len()].as_mut_ptr() as *mut f32;
+    for (i, &x) in v.iter().enumerate() {
+        // SAFETY: dst has room for v.len() f32 (4 · v.len() bytes, reserved above); the
+        // stores are unaligned ones, as a Vec<u8> promises no alignment
+        unsafe { dst.add(i).write_unaligned(x as f32) };
     }
-    for &x in blocks.remainder() {
-        out.extend_from_slice(&(x as f32).to_le_bytes());
-    }
+    // SAFETY: the loop wrote the 4 · v.len() bytes after `start`
+    unsafe { out.set_len(start + 4 * v.len()) };
 }
 
 /// RLE levels, one run per stretch of defined or undefined values (`undefined` NaN in all);
@@ -127,17 +125,21 @@ fn bit_packed_levels(v: &[f64], out: &mut Vec<u8>) -> Vec<(usize, usize)> {
 }
 
 /// The defined values of `v`, compacted: each value is stored at the write position, which
-/// moves on only past a defined one (no branch on the NaN pattern; one value of slack at the
-/// end).
+/// moves on only past a defined one (no branch on the NaN pattern; the store after the last
+/// value lands in reserved room and is not kept).
 fn compact_values(v: &[f64], out: &mut Vec<u8>) {
+    out.reserve(4 * (v.len() + 1));
     let start = out.len();
-    out.resize(start + 4 * (v.len() + 1), 0);
-    let mut w = start;
+    let dst = out.spare_capacity_mut()[..4 * (v.len() + 1)].as_mut_ptr() as *mut f32;
+    let mut w = 0usize;
     for &x in v {
-        out[w..w + 4].copy_from_slice(&(x as f32).to_le_bytes());
-        w += 4 * (!x.is_nan() as usize);
+        // SAFETY: w <= the values seen so far < v.len() + 1, the f32 slots reserved above
+        // (unaligned stores: a Vec<u8> promises no alignment)
+        unsafe { dst.add(w).write_unaligned(x as f32) };
+        w += !x.is_nan() as usize;
     }
-    out.truncate(w);
+    // SAFETY: the defined values were written to the first w slots, in order
+    unsafe { out.set_len(start + 4 * w) };
 }
 
 #[cfg(test)]
