@@ -155,7 +155,9 @@ impl Network {
             slots[fill[n + next] as usize] = Slot { key: f64::INFINITY, raw: raw + 1, to: (n + w) as u32, x: 0.0, y: 0.0 };
             fill[n + next] += 1;
         }
-        let mut pos = vec![0u32; 2 * m + 2 * WALLS];
+        // per raw id: its half-edge e and the one before e in its vertex's counter-clockwise
+        // order (the last one for the first), side by side so that one load fetches both
+        let mut pos = vec![[0u32; 2]; 2 * m + 2 * WALLS];
         let mut from = Vec::with_capacity(h);
         for u in 0..nv {
             let (lo, hi) = (off[u] as usize, off[u + 1] as usize);
@@ -166,15 +168,17 @@ impl Network {
                 // ties (equal keys) in fill order, as the insertion sort leaves them
                 s.sort_unstable_by(|x, y| x.key.total_cmp(&y.key).then(x.raw.cmp(&y.raw)));
             }
+            let mut before = hi.wrapping_sub(1);
             for (e, sl) in (lo..hi).zip(s.iter()) {
-                pos[sl.raw as usize] = e as u32;
+                pos[sl.raw as usize] = [e as u32, before as u32];
+                before = e;
             }
             from.extend(std::iter::repeat_n(u as u32, hi - lo));
         }
         // the columns in half-edge order e = 0, 1, … (vertex by vertex), in one pass over the
         // sorted slots (nothing zero-filled first); the successor of e = u→v (`next_in_face`)
-        // leaves v just before the twin t = v→u in v's order, and v = to[e], so it needs no
-        // lookup of `from`
+        // is the half-edge just before the twin t = v→u in v's order, which `pos` holds beside
+        // t: no lookup of `from` or of v's offsets
         let (mut to, mut twin, mut next) = (Vec::<u32>::with_capacity(h), Vec::<u32>::with_capacity(h), Vec::<u32>::with_capacity(h));
         let (mut px, mut py) = (Vec::<f64>::with_capacity(h), Vec::<f64>::with_capacity(h));
         {
@@ -187,10 +191,8 @@ impl Network {
             assert_eq!(slots.len(), h);
             let outs = next_s.iter_mut().zip(to_s.iter_mut()).zip(twin_s.iter_mut()).zip(px_s.iter_mut()).zip(py_s.iter_mut());
             for (sl, ((((next_e, to_e), twin_e), px_e), py_e)) in slots.iter().zip(outs) {
-                let t = pos[(sl.raw ^ 1) as usize];
-                let w = sl.to as usize;
-                let (p0, p1) = (off[w], off[w + 1]);
-                next_e.write(if t == p0 { p1 - 1 } else { t - 1 });
+                let [t, before_t] = pos[(sl.raw ^ 1) as usize];
+                next_e.write(before_t);
                 to_e.write(sl.to);
                 twin_e.write(t);
                 let (x, y) = if (sl.raw as usize) < 2 * m {
