@@ -49,10 +49,11 @@ impl Compression {
 /// so Huffman coding gains little on them and is most of the cost of reading them back: on the
 /// 400-frame `cells bench` file, decoding a chunk (decompression and protobuf) takes 16 CPU ns
 /// per contact at level −1 against 53 at level 3, and the whole analysis ≈ 12 % less CPU.
-/// The price is size: recorded runs grow by 3.5–5 % (a `paper` run 41.7 → 43.2 MB, a `quick`
-/// one 8.7 → 9.1 MB), the synthetic bench file by 11 % (83.0 → 91.9 MB). Level 3, the
-/// default before, is still a choice ([`WriteOptions::zstd_level`]); `BENCHMARKS.md` has the
-/// figures. Any zstd reader reads either: the level is not part of the format.
+/// The price is size: recorded runs grow by 4–6 % (the six `quick` runs of `scripts/demo.sh`
+/// +4.5 to +5.9 %, a `paper` run's chunks recompressed 41.7 → 43.2 MB), the synthetic bench
+/// file by 11 % (83.0 → 91.9 MB). Level 3, the default before, is still a choice
+/// ([`WriteOptions::zstd_level`]); `BENCHMARKS.md` has the figures. Any zstd reader reads
+/// either: the level is not part of the format.
 pub const DEFAULT_ZSTD_LEVEL: i32 = -1;
 
 /// How a [`RecordWriter`](super::RecordWriter) writes its file.
