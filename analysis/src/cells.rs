@@ -476,13 +476,18 @@ mod tests {
         assert!(segments_cross([0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]));
     }
 
-    #[test]
-    fn walk_means_are_the_means_of_the_walk_points() {
-        use crate::load::FrameView;
+    /// The network and faces of `network::tests::triangle_on_floor`.
+    fn traced_triangle() -> (Network, Faces) {
         let f = crate::network::tests::triangle_on_floor();
-        let v = FrameView::new(&f).unwrap();
+        let v = crate::load::FrameView::new(&f).unwrap();
         let net = Network::build(&v, &[true; 4]);
         let faces = Faces::trace(&net);
+        (net, faces)
+    }
+
+    #[test]
+    fn walk_means_are_the_means_of_the_walk_points() {
+        let (net, faces) = traced_triangle();
         assert!(faces.kind.contains(&FaceKind::Interior));
         for w in 0..faces.len() {
             let walk = faces.walk(w);
@@ -592,11 +597,7 @@ mod tests {
     /// The walk-order columns are the network's columns gathered through `he`.
     #[test]
     fn walk_columns_are_the_network_columns_in_walk_order() {
-        use crate::load::FrameView;
-        let f = crate::network::tests::triangle_on_floor();
-        let v = FrameView::new(&f).unwrap();
-        let net = Network::build(&v, &[true; 4]);
-        let faces = Faces::trace(&net);
+        let (net, faces) = traced_triangle();
         assert_eq!(faces.he.len(), net.half_edges());
         for (j, &e) in faces.he.iter().enumerate() {
             let e = e as usize;
