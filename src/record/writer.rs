@@ -248,9 +248,8 @@ mod tests {
 
     /// The literal block types of every chunk of a recording written at `level`.
     fn chunk_literal_types(level: i32) -> Vec<u8> {
-        let dir = std::env::temp_dir().join(format!("quadron-zstd-level-{}-{level}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("run.mcap");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.mcap");
         let opts = WriteOptions { overwrite: true, zstd_level: level, ..Default::default() };
         let mut w = RecordWriter::create(&path, opts).unwrap();
         for f in 0..3 {
@@ -258,7 +257,6 @@ mod tests {
         }
         w.finish().unwrap();
         let data = std::fs::read(&path).unwrap();
-        std::fs::remove_dir_all(&dir).unwrap();
         let mut pos = 8; // the magic
         let mut types = Vec::new();
         let mut chunks = 0;
@@ -267,12 +265,12 @@ mod tests {
                 continue;
             }
             chunks += 1;
-            let body = &data[start..end];
-            // start and end time, uncompressed size (u64 each), CRC (u32), compression (string)
-            let name_len = u32::from_le_bytes(body[28..32].try_into().unwrap()) as usize;
-            assert_eq!(&body[32..32 + name_len], b"zstd");
-            let records = &body[32 + name_len + 8..];
-            types.extend(literal_types(records));
+            // the chunk header as the reader parses it (`Scanner::open_chunk`)
+            let Ok(mcap::records::Record::Chunk { header, data: records }) = mcap::read::parse_record(op, &data[start..end]) else {
+                panic!("an unreadable chunk header at {start}");
+            };
+            assert_eq!(header.compression, "zstd");
+            types.extend(literal_types(&records));
         }
         assert!(chunks >= 3, "one chunk a frame at least, got {chunks}");
         types
