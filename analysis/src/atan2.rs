@@ -34,7 +34,7 @@ fn atan_small(t: f64) -> f64 {
 }
 
 /// The angle of (x, y) from +x in (−π, π] \[rad\], as `y.atan2(x)` to within 2 ulp.
-#[inline]
+#[inline(always)] // in both copies of `analyze_frame` (see `crate::cpu`)
 pub fn atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
     let (lo, hi) = if ay > ax { (ax, ay) } else { (ay, ax) };

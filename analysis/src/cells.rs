@@ -182,6 +182,7 @@ fn walk_face(start: usize, w: u32, input: &WalkInput, face_of: &mut [u32], out: 
 
 impl Faces {
     /// Trace and classify all faces of the network.
+    #[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
     pub fn trace(net: &Network) -> Faces {
         let h = net.half_edges();
         let mut face_of = vec![u32::MAX; h];

@@ -38,6 +38,7 @@ fn int32<T: Into<u32>>(v: T) -> i64 {
 }
 
 /// Append the DELTA_BINARY_PACKED bytes of `values` (a UInt32 column) to `out`.
+#[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
 pub fn encode<T: Copy + Into<u32>>(values: &[T], out: &mut Vec<u8>) {
     uleb128(out, BLOCK as u64);
     uleb128(out, 1);

@@ -54,6 +54,7 @@ impl Ellipse {
 /// Fit the ellipse to the points (xs, ys) around the centre (cx, cy), in f64 whatever the
 /// points' type (`cells analyze` passes the cells' f32 vertex columns: an interior cell's
 /// vertices are contact points, which the record stores as f32, so no bit is lost).
+#[inline(always)] // in both copies of `analyze_frame` (see `crate::cpu`)
 pub fn fit<T: Copy + Into<f64>>(xs: &[T], ys: &[T], cx: f64, cy: f64) -> Ellipse {
     let k = xs.len();
     if k < 4 {

@@ -30,6 +30,7 @@ use crate::delta_packed::uleb128;
 pub const SPARSE: usize = 16;
 
 /// Append the page body of the values `v` (NaN → null) to `out`.
+#[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
 pub fn encode(v: &[f64], out: &mut Vec<u8>) {
     let undefined: usize = v.iter().map(|x| x.is_nan() as usize).sum();
     let sparse = undefined * SPARSE < v.len();
@@ -72,6 +73,7 @@ fn put_values(out: &mut Vec<u8>, v: &[f64]) {
 
 /// RLE levels, one run per stretch of defined or undefined values (`undefined` NaN in all);
 /// returns the stretches of defined values, [start, end).
+#[inline(always)] // in both copies of `encode` (see `crate::cpu`)
 fn rle_levels(v: &[f64], undefined: usize, out: &mut Vec<u8>) -> Vec<(usize, usize)> {
     let run = |out: &mut Vec<u8>, len: usize, defined: bool| {
         uleb128(out, (len as u64) << 1);
@@ -113,6 +115,7 @@ fn rle_levels(v: &[f64], undefined: usize, out: &mut Vec<u8>) -> Vec<(usize, usi
 
 /// One bit-packed run of ⌈n/8⌉ groups of levels (no stretches: the values are compacted by
 /// [`compact_values`]).
+#[inline(always)] // in both copies of `encode` (see `crate::cpu`)
 fn bit_packed_levels(v: &[f64], out: &mut Vec<u8>) -> Vec<(usize, usize)> {
     uleb128(out, (v.len().div_ceil(8) as u64) << 1 | 1);
     let bits = |c: &[f64]| c.iter().enumerate().fold(0u8, |b, (i, x)| b | (!x.is_nan() as u8) << i);

@@ -22,6 +22,7 @@ pub use crate::frame_columns::*;
 
 
 /// Analyse one frame.
+#[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
 pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> Result<FrameResult> {
     let mut t = CpuClock::start_if(times.timed);
     let v = FrameView::new(frame)?;

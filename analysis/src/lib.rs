@@ -25,6 +25,7 @@
 
 pub mod error;
 pub mod cpu_clock;
+pub mod cpu;
 pub mod heap;
 pub mod load;
 pub mod rattlers;

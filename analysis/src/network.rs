@@ -84,6 +84,7 @@ impl Network {
     /// and point into its vertex's slots), and over the sorted slots (the columns, the twins
     /// and the successors). The point and target travel in the slot, so the last pass reads the
     /// slots in order and gathers only each twin's position and its target's offsets.
+    #[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
     pub fn build(v: &FrameView, active: &[bool]) -> Network {
         let n = v.n;
         let nv = n + WALLS;

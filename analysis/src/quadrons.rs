@@ -72,6 +72,7 @@ pub struct Quadrons {
 }
 
 /// Compute ρ_p, ρ_c, A_pc and A_p. `com` = centre of mass columns.
+#[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
 pub fn quadrons(
     net: &Network,
     faces: &Faces,

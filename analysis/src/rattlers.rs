@@ -58,6 +58,7 @@ impl Rattlers {
 
 /// Find the rattlers of a frame with `n` grains and contacts `(ci[k], cj[k])`, where
 /// `cj[k] >= n` marks a wall contact (see [`crate::load::FrameView`]).
+#[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
 pub fn find_rattlers(n: usize, ci: &[u32], cj: &[u32], opts: RattlerOptions) -> Rattlers {
     if opts.min_contacts <= 2 {
         peel_by_xor(n, ci, cj, opts.min_contacts)

@@ -57,6 +57,7 @@ pub struct ContactSums {
 }
 
 /// [`ContactSums`] over the kept contacts (`active_contact`).
+#[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
 pub fn contact_sums(v: &FrameView, active_contact: &[bool]) -> ContactSums {
     let n = v.n;
     let mut m_vec = vec![[0.0; 4]; n];
@@ -129,6 +130,7 @@ pub struct Principal {
 }
 
 /// Principal decomposition of (σxx, σxy, σyy).
+#[inline(always)] // in both copies of `analyze_frame` (see `crate::cpu`)
 pub fn principal(s: [f64; 3]) -> Principal {
     let [xx, xy, yy] = s;
     let c = 0.5 * (xx + yy);

@@ -33,7 +33,7 @@ impl UnionFind {
     }
 
     /// Join the sets of `a` and `b`; true if they were different (the set count drops by one).
-    #[inline]
+    #[inline(always)] // in both copies of `Network::build` (see `crate::cpu`)
     pub fn union(&mut self, a: u32, b: u32) -> bool {
         let (ra, rb) = (self.find(a), self.find(b));
         if ra == rb {

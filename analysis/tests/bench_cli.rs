@@ -72,6 +72,8 @@ fn bench_rounds_report_medians_and_the_range() {
     assert!((shares - 1.0).abs() < 1e-9, "stage shares sum to {shares}");
     // the split comes from rounds of their own, with the stage timers on
     assert!(r["contacts_per_second_timed"].as_f64().unwrap() > 0.0);
+    // which copy of the multiversioned functions ran (quadron_analysis::cpu)
+    assert_eq!(r["cpu"], quadron_analysis::cpu::level());
     assert!(r["stages"].as_array().unwrap().iter().all(|s| s[1].as_f64().unwrap() > 0.0), "every stage took time: {}", r["stages"]);
     // the tables of the last round are there
     assert!(dir.path().join("tables").join("cells.parquet").exists());

@@ -30,6 +30,8 @@ const VARIANTS: u64 = 8;
 #[derive(Debug, serde::Serialize)]
 pub struct BenchResult {
     pub threads: usize,
+    /// Instruction set the multiversioned analysis functions ran ([`crate::cpu::level`]).
+    pub cpu: &'static str,
     /// Chunk compression of the recording (`zstd`, `lz4`, `none`).
     pub compression: String,
     pub frames: u64,
@@ -188,6 +190,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let cells: u64 = s.cells_in_window;
     let r = BenchResult {
         threads: pool.current_num_threads(),
+        cpu: crate::cpu::level(),
         compression: args.compression.name().to_string(),
         frames: o.frames,
         grains_per_frame: variants.iter().map(|f| f.grain_count()).sum::<usize>() as f64 / variants.len() as f64,
@@ -207,8 +210,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {
         println!(
-            "cells bench: {} frames x {:.0} grains, {:.0} contacts/frame, {:.0} cells/frame, {} thread(s)",
-            r.frames, r.grains_per_frame, r.contacts_per_frame, r.cells_per_frame, r.threads
+            "cells bench: {} frames x {:.0} grains, {:.0} contacts/frame, {:.0} cells/frame, {} thread(s), {} code",
+            r.frames, r.grains_per_frame, r.contacts_per_frame, r.cells_per_frame, r.threads, r.cpu
         );
         println!(
             "end to end: {:.3} s wall, {:.2} M contacts/s (MCAP {:.1} MB, {})",
