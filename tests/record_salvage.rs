@@ -5,7 +5,7 @@ mod common;
 
 use common::{tmp, write_sample};
 use quadron::load::{DamageKind, RecordReader};
-use quadron::record::Compression;
+use quadron::record::{Compression, Topic};
 
 /// Offsets of the chunks that complete a frame (its `/contacts` and `/walls`), from the intact file's own summary (read with
 /// the mcap crate, independently of our reader).
@@ -62,6 +62,26 @@ fn truncated_files_yield_every_complete_frame_before_the_cut() {
             }
         }
     }
+}
+
+#[test]
+fn the_summary_counts_the_frames_and_a_cut_file_has_no_count() {
+    let (dir, path) = tmp("full.mcap");
+    let s = write_sample(&path, Compression::Zstd, 6, 100);
+    let reader = RecordReader::open(&path).unwrap();
+    assert_eq!(reader.message_count(Topic::Contacts), Some(6));
+    assert_eq!(reader.message_count(Topic::Particles), Some(6));
+    // the walls at the stats rate too: three between frames, and one per frame
+    assert_eq!(reader.message_count(Topic::Walls), Some(s.walls.len() as u64));
+    assert_eq!(reader.message_count(Topic::Run), Some(1));
+    // cut inside the summary section: the data is whole, the count is gone
+    let bytes = std::fs::read(&path).unwrap();
+    let footer = mcap::read::footer(&bytes).unwrap();
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..footer.summary_start as usize + 20]).unwrap();
+    let reader = RecordReader::open(&cut).unwrap();
+    assert_eq!(reader.message_count(Topic::Contacts), None);
+    assert_eq!(reader.frames().unwrap().filter(|f| f.is_ok()).count(), 6);
 }
 
 #[test]

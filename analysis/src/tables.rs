@@ -465,7 +465,10 @@ impl Sinks {
     /// tables in place are left as they were.
     pub fn commit(&self) -> Result<()> {
         let all = [&self.cells, &self.frames, &self.grains];
-        let done = all.iter().try_for_each(|s| s.finish()).and_then(|()| all.iter().try_for_each(|s| s.commit()));
+        // the footers on two threads (the offset index of cells.parquet alone is ≈ 10 k page
+        // locations, ≈ 2.5 ms, with every other worker done by then)
+        let (cells, rest) = rayon::join(|| self.cells.finish(), || self.frames.finish().and_then(|()| self.grains.finish()));
+        let done = cells.and(rest).and_then(|()| all.iter().try_for_each(|s| s.commit()));
         if done.is_err() {
             self.discard();
         }

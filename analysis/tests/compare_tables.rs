@@ -109,4 +109,9 @@ fn fixture_tables_do_not_depend_on_the_thread_count() {
         assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     }
     compare_dirs(&tmp.path().join("1"), &tmp.path().join("2"));
+    // the row groups too are set by the file alone (the flushes near its end included)
+    for table in ["cells", "frames", "grains"] {
+        let [a, b] = ["1", "2"].map(|t| std::fs::read(tmp.path().join(t).join(format!("{table}.parquet"))).unwrap());
+        assert!(a == b, "{table}.parquet differs between 1 and 2 threads");
+    }
 }

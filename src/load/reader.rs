@@ -143,6 +143,21 @@ impl RecordReader {
         self.map.is_empty()
     }
 
+    /// The number of `topic` messages the file's summary section declares (its Statistics
+    /// record), without reading the messages: `None` if the file has no readable summary (a run
+    /// killed before its writer finished) or no statistics for that channel, `Some(0)` if it
+    /// has no such channel. A hint only: nothing checks it against the messages themselves.
+    pub fn message_count(&self, topic: Topic) -> Option<u64> {
+        let summary = mcap::Summary::read(&self.map).ok().flatten()?;
+        let stats = summary.stats.as_ref()?;
+        summary
+            .channels
+            .iter()
+            .filter(|(_, c)| c.topic == topic.name())
+            .map(|(id, _)| stats.channel_message_counts.get(id).copied())
+            .sum()
+    }
+
     pub(crate) fn bytes(&self) -> &[u8] {
         &self.map
     }

@@ -3,7 +3,9 @@
 //! Runs are analysed in parallel (rayon); within a run, the pool's workers decode the file's
 //! chunks and analyse and encode the frames, one at a time each, and take turns writing them
 //! in order, so memory stays bounded by a few frames per worker whatever the file size
-//! (decoding, analysis and table writing overlap: see [`analyze_file`]). Tables are flushed every ~256k rows.
+//! (decoding, analysis and table writing overlap: see [`analyze_file`]). Tables are flushed every ~256k rows,
+//! and 16, 4 and 1 frames before the end of a run whose frame count the file's summary gives
+//! (`tail_flush`).
 //! A truncated or corrupt file yields the frames that were readable plus a damage report (stderr
 //! and `summary.json`); a file that cannot be analysed at all (not MCAP, unknown schema version,
 //! no `/contacts`) is reported and the exit code is 1, while the other runs are still written.
@@ -15,7 +17,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use quadron::load::{ChunkDecoder, ChunkJob, DecodedChunk, FrameAssembler, FrameChunks, RecordReader};
 use quadron::model::Frame;
-use quadron::record::{RecordWriter, WriteOptions};
+use quadron::record::{RecordWriter, Topic, WriteOptions};
 use rayon::prelude::*;
 
 use crate::cli::AnalyzeArgs;
@@ -26,6 +28,23 @@ use crate::tables::{FramePages, RunBuffers, RunMeta, Sinks};
 
 /// Rows buffered per run before a flush.
 const FLUSH_ROWS: usize = 256 * 1024;
+
+/// The last row groups of a run whose frame count is known in advance shrink: a flush also
+/// follows the frame after which 16, 4 or 1 frames remain ([`tail_flush`]).
+const TAIL_FLUSH: [u64; 3] = [16, 4, 1];
+
+/// Whether to flush after writing frame `seq` (decode order, from 0) of `expected` (the frames
+/// the file's summary announces, if it has one): yes when one of [`TAIL_FLUSH`] frames remain.
+///
+/// Once the last frame is analysed, its row group is all that is left to write, and the other
+/// workers are idle meanwhile. With row groups of [`FLUSH_ROWS`] rows alone that was up to
+/// 44 frames of the bench file (≈ 7 ms: 3 % of its analysis); with these flushes it is one
+/// frame, and each earlier flush (up to 44, then 12, then 3 frames) overlaps the analysis of
+/// the frames still to come, which takes longer. The row groups are set by the file alone, so
+/// the tables are the same bytes from run to run and whatever the number of threads.
+fn tail_flush(seq: u64, expected: Option<u64>) -> bool {
+    matches!(expected, Some(n) if seq < n && TAIL_FLUSH.contains(&(n - seq - 1)))
+}
 
 /// Per-run settings.
 #[derive(Clone, Debug)]
@@ -73,6 +92,8 @@ struct TableState {
     buffers: RunBuffers,
     written: Written,
     scene: Option<RecordWriter>,
+    /// Frames the run will hand in, from the file's summary ([`tail_flush`]).
+    expected: Option<u64>,
 }
 
 /// The analysed frames of one run on their way into the tables, which are written in decode
@@ -148,7 +169,7 @@ impl TableState {
     /// Append one frame (in decode order) to the run's buffers, summary and scene; flush the
     /// buffers when they are full.
     fn write(&mut self, item: Analysed, path: &Path, sinks: &Sinks) -> anyhow::Result<()> {
-        let (_, r, t, index, nc) = item;
+        let (seq, r, t, index, nc) = item;
         let w = &mut self.written;
         w.times.add(&t);
         match r {
@@ -165,7 +186,7 @@ impl TableState {
             }
             Err(e) => w.warnings.push(format!("{}: frame {index} skipped: {e}", path.display())),
         }
-        if self.buffers.rows() >= FLUSH_ROWS {
+        if self.buffers.rows() >= FLUSH_ROWS || tail_flush(seq, self.expected) {
             sinks.flush(&mut self.buffers)?;
         }
         Ok(())
@@ -328,6 +349,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
             buffers: RunBuffers::new(meta.clone(), cfg.with_grains),
             written: Written { acc: SummaryAcc::new(meta.clone(), cfg.window, cfg.options), warnings: Vec::new(), analysed: 0, contacts: 0, times: StageTimes::default() },
             scene,
+            expected: reader.message_count(Topic::Contacts).map(|n| n.div_ceil(every.max(1))),
         }),
         error: None,
     });
@@ -410,7 +432,7 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
     if let Some(e) = tables.error {
         return Err(e);
     }
-    let TableState { mut buffers, written: mut w, scene } = tables.state.expect("the tables' state is back once every worker is done");
+    let TableState { mut buffers, written: mut w, scene, .. } = tables.state.expect("the tables' state is back once every worker is done");
     let mut clock = CpuClock::start_if(timed);
     sinks.flush(&mut buffers)?;
     if let Some(sc) = scene {
@@ -419,13 +441,13 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
     w.times.tables += clock.lap();
     let written = w;
     let Written { acc, mut warnings, analysed, contacts, mut times } = written;
-    let f = feed.into_inner().expect("frame feed poisoned");
+    let mut f = feed.into_inner().expect("frame feed poisoned");
     times.decode += f.decode_ns;
     let mut damage: Vec<String> = f.asm.damage().iter().map(|d| d.to_string()).collect();
     if f.asm.incomplete_frames() > 0 {
         damage.push(format!("{} incomplete frame(s) skipped", f.asm.incomplete_frames()));
     }
-    if let Some(e) = f.stop {
+    if let Some(e) = f.stop.take() {
         if analysed == 0 && damage.is_empty() {
             return Err(e.context(format!("{}: no frame could be analysed", path.display())));
         }
@@ -435,6 +457,10 @@ pub fn analyze_file(path: &Path, cfg: &RunConfig, sinks: &Sinks, on_frame: &(dyn
         anyhow::bail!("{}: the file holds no analysis frames", path.display());
     }
     let damage = if damage.is_empty() { None } else { Some(damage.join("; ")) };
+    // Unmapping the file tears down its page tables (≈ 2 ms for the bench file's 92 MB, and the
+    // last thing of a run): left to an idle worker of the pool, while this one goes on.
+    drop(f);
+    rayon::spawn(move || drop(reader));
     if let Some(d) = &damage {
         warnings.push(format!("{}: damaged file, results cover what was readable: {d}", path.display()));
     }
@@ -560,4 +586,21 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         anyhow::bail!("{} of {} run(s) could not be analysed", summary.failed.len(), args.files.len());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_last_row_groups_are_16_then_4_then_1_frames_from_the_end() {
+        let flushes: Vec<u64> = (0..100).filter(|&seq| tail_flush(seq, Some(100))).collect();
+        // after these frames 16, 4 and 1 frames remain; the last frame's group goes out at
+        // the end of the run
+        assert_eq!(flushes, [83, 95, 98]);
+        assert!((0..100).all(|seq| !tail_flush(seq, None)), "no count, no early flush");
+        // a summary that announces fewer frames than come: no flush past its count
+        assert!((5..100).all(|seq| !tail_flush(seq, Some(5))));
+        assert_eq!((0..5).filter(|&seq| tail_flush(seq, Some(5))).collect::<Vec<_>>(), [0, 3]);
+    }
 }
