@@ -6,7 +6,7 @@
 //! first use each of them checks the CPU once and then calls the copy the CPU can run, so the
 //! binary stays portable (no "illegal instruction" on an older CPU) and is 3–4 % faster where
 //! the extensions are present (BENCHMARKS.md, session 16). The copies are:
-//! [`crate::rattlers::find_rattlers`], [`crate::network::Network::build`],
+//! the peeling of [`crate::rattlers::find_rattlers`], [`crate::network::Network::build`],
 //! [`crate::cells::Faces::trace`], [`crate::quadrons::quadrons`],
 //! [`crate::stress::contact_sums`], [`crate::frame_analysis::analyze_frame`] (the cell loops:
 //! stresses, principal axes, ellipses, orientations) and the page encoders

@@ -58,7 +58,6 @@ impl Rattlers {
 
 /// Find the rattlers of a frame with `n` grains and contacts `(ci[k], cj[k])`, where
 /// `cj[k] >= n` marks a wall contact (see [`crate::load::FrameView`]).
-#[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
 pub fn find_rattlers(n: usize, ci: &[u32], cj: &[u32], opts: RattlerOptions) -> Rattlers {
     if opts.min_contacts <= 2 {
         peel_by_xor(n, ci, cj, opts.min_contacts)
@@ -69,6 +68,7 @@ pub fn find_rattlers(n: usize, ci: &[u32], cj: &[u32], opts: RattlerOptions) -> 
 
 /// The peeling for `min_contacts ≤ 2`: a grain below the threshold has no contact left, or one,
 /// whose index is the XOR of its remaining contacts' indices.
+#[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
 fn peel_by_xor(n: usize, ci: &[u32], cj: &[u32], min_contacts: u32) -> Rattlers {
     let m = ci.len();
     let mut degree = vec![0u32; n];
