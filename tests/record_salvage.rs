@@ -116,8 +116,12 @@ fn garbage_never_panics() {
     write_sample(&path, Compression::Zstd, 2, 50);
     let bytes = std::fs::read(&path).unwrap();
     let p = dir.path().join("garbage.mcap");
-    // Flip bytes all over the file, one at a time.
-    for k in (8..bytes.len()).step_by(bytes.len() / 200 + 1) {
+    // Flip bytes all over the file, one at a time, and as many again in the summary section
+    // (which `message_count` reads).
+    let summary_start = mcap::read::footer(&bytes).unwrap().summary_start as usize;
+    let in_summary = (summary_start..bytes.len()).step_by((bytes.len() - summary_start) / 200 + 1);
+    let offsets = (8..bytes.len()).step_by(bytes.len() / 200 + 1).chain(in_summary);
+    for k in offsets {
         let mut b = bytes.clone();
         b[k] = b[k].wrapping_add(0x81);
         std::fs::write(&p, &b).unwrap();
@@ -126,6 +130,7 @@ fn garbage_never_panics() {
                 let _ = f;
             }
             let _ = quadron::load::FileInfo::read(&r);
+            let _ = r.message_count(Topic::Contacts);
         }
     }
 }

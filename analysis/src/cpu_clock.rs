@@ -40,7 +40,6 @@ impl CpuClock {
     }
 
     /// Start timing if `on`; otherwise a clock whose laps are 0 and cost no system call.
-    #[inline]
     pub fn start_if(on: bool) -> Self {
         let wall = Instant::now();
         let last = if on { thread_cpu_ns().unwrap_or(0) } else { 0 };
@@ -48,7 +47,6 @@ impl CpuClock {
     }
 
     /// Time since the previous lap (or the start) \[ns\], and restart.
-    #[inline]
     pub fn lap(&mut self) -> u64 {
         if !self.on {
             return 0;
