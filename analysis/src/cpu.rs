@@ -6,7 +6,8 @@
 //! first use each of them checks the CPU once and then calls the copy the CPU can run, so the
 //! binary stays portable (no "illegal instruction" on an older CPU) and is 3–4 % faster where
 //! the extensions are present (BENCHMARKS.md, session 16). The copies are:
-//! the peeling of [`crate::rattlers::find_rattlers`], [`crate::network::Network::build`],
+//! the contact indices of [`crate::load::FrameView::new`], the peeling of
+//! [`crate::rattlers::find_rattlers`], [`crate::network::Network::build`],
 //! [`crate::cells::Faces::trace`], [`crate::quadrons::quadrons`],
 //! [`crate::stress::contact_sums`], [`crate::frame_analysis::analyze_frame`] (the cell loops:
 //! stresses, principal axes, ellipses, orientations) and the page encoders
@@ -79,7 +80,7 @@ mod tests {
                 }
             }
         }
-        assert_eq!(found, 8, "the functions listed in the module docs");
+        assert_eq!(found, 9, "the functions listed in the module docs");
         let me = include_str!("cpu.rs");
         for feature in TARGET.split('+').skip(1) {
             assert!(me.contains(&format!("is_x86_feature_detected!(\"{feature}\")")), "{feature}");

@@ -100,9 +100,10 @@ impl<'a> FrameView<'a> {
                 Some(v) => v.get(id as usize).copied().filter(|&k| k != u32::MAX),
             }
         };
-        let mut ci = Vec::with_capacity(m);
-        let mut cj = Vec::with_capacity(m);
-        for k in 0..m {
+        let fast = if dense { dense_indices(&c.i, &c.j, n) } else { None };
+        let (mut ci, mut cj) = fast.unwrap_or_else(|| (Vec::with_capacity(m), Vec::with_capacity(m)));
+        // the general path (not dense, or a contact breaks a rule: the loop finds which)
+        for k in ci.len()..m {
             let (i, j) = (c.i[k], c.j[k]);
             if is_wall(i) {
                 return Err(Error::WallAsI { frame: f, contact: k });
@@ -185,6 +186,23 @@ pub fn contact_force(fnorm: f32, ftan: f32, nx: f32, ny: f32) -> [f64; 2] {
     let (nx, ny) = (nx as f64, ny as f64);
     let (fnn, ft) = (fnorm as f64, ftan as f64);
     [fnn * nx - ft * ny, fnn * ny + ft * nx]
+}
+
+/// The contacts' vertex indices when grain ids are 0..n in order (the schema's promise):
+/// ci = i, cj = j, or n + w for wall w. `None` if any contact breaks a rule [`FrameView::new`]
+/// checks (an i that is a wall or not below n, a j neither below n nor a wall, i = j); the
+/// general loop then finds the contact and reports it. Two passes without branches (a check,
+/// then the copies): they vectorise, where the general loop's early exits do not.
+#[multiversion::multiversion(targets("x86_64+avx2+bmi1+bmi2+fma+lzcnt+popcnt+movbe+f16c"))]
+fn dense_indices(i: &[u32], j: &[u32], n: usize) -> Option<(Vec<u32>, Vec<u32>)> {
+    let n32 = u32::try_from(n).ok()?;
+    let j = &j[..i.len()];
+    let ok = i.iter().zip(j).fold(true, |ok, (&a, &b)| ok & !is_wall(a) & (a < n32) & ((b < n32) | is_wall(b)) & (a != b));
+    if !ok {
+        return None;
+    }
+    let cj = j.iter().map(|&b| if is_wall(b) { n32.wrapping_add(b.wrapping_sub(WALL_BOTTOM)) } else { b }).collect();
+    Some((i.to_vec(), cj))
 }
 
 /// Row of the first value of `col` that is NaN or infinite. The column is first tested whole
@@ -282,6 +300,40 @@ mod tests {
         let mut f = frame();
         f.contacts.i[0] = WALL_TOP;
         assert!(matches!(FrameView::new(&f), Err(Error::WallAsI { .. })));
+    }
+
+    #[test]
+    fn dense_fast_path_indexes_as_the_id_map_does() {
+        // 50 grains, contacts between pseudo-random pairs and with all four walls; the same
+        // frame with every grain id shifted by 1000 goes through the id map instead
+        let n = 50u32;
+        let mut f = frame();
+        f.particles.id = (0..n).collect();
+        f.particles.x = (0..n).map(|k| k as f32).collect();
+        f.particles.y = vec![0.0; n as usize];
+        f.particles.radius = vec![0.5; n as usize];
+        let pairs: Vec<(u32, u32)> = (0..200u32).map(|k| ((k * 7) % n, if k % 9 == 0 { WALL_BOTTOM + k % 4 } else { (k * 13 + 1 + k % n) % n })).filter(|(a, b)| a != b).collect();
+        f.contacts.i = pairs.iter().map(|p| p.0).collect();
+        f.contacts.j = pairs.iter().map(|p| p.1).collect();
+        let m = pairs.len();
+        for col in [&mut f.contacts.x, &mut f.contacts.y, &mut f.contacts.nx, &mut f.contacts.ny, &mut f.contacts.normal_force, &mut f.contacts.tangential_force] {
+            *col = vec![0.5; m];
+        }
+        let dense = FrameView::new(&f).unwrap();
+        let mut g = f.clone();
+        g.particles.id.iter_mut().for_each(|id| *id += 1000);
+        g.contacts.i.iter_mut().for_each(|id| *id += 1000);
+        g.contacts.j.iter_mut().filter(|id| !is_wall(**id)).for_each(|id| *id += 1000);
+        let mapped = FrameView::new(&g).unwrap();
+        assert_eq!((&dense.ci, &dense.cj), (&mapped.ci, &mapped.cj));
+        assert!(dense.cj.iter().any(|&b| b >= n) && dense.cj.iter().all(|&b| b < n + 4));
+        // a rule broken in a dense frame is reported by the general loop, at its contact
+        let mut bad = f.clone();
+        bad.contacts.j[5] = bad.contacts.i[5];
+        assert!(matches!(FrameView::new(&bad), Err(Error::SelfContact { contact: 5, .. })));
+        let mut bad = f.clone();
+        bad.contacts.i[7] = n;
+        assert!(matches!(FrameView::new(&bad), Err(Error::UnknownGrain { contact: 7, .. })));
     }
 
     #[test]
