@@ -163,6 +163,16 @@ mod tests {
         }
     }
 
+    #[test]
+    fn every_bit_width_packs_as_polars_does() {
+        // deltas of every width from 0 to 33 bits (the constant-width packers and the general one)
+        for w in 0..=32u32 {
+            let mask = if w == 32 { u32::MAX } else { (1u32 << w) - 1 };
+            let v: Vec<u32> = (0..600u32).map(|i| i.wrapping_mul(2654435761).rotate_left(i % 7) & mask).collect();
+            assert_eq!(ours(&v), polars_bytes(&v), "width {w}");
+        }
+    }
+
     proptest! {
         #[test]
         fn bytes_are_polars_bytes(v in proptest::collection::vec(0u32..40, 0..1500), big in proptest::collection::vec(any::<u32>(), 0..700)) {
