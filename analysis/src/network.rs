@@ -117,7 +117,11 @@ impl Network {
         let h = off[nv] as usize;
         // Raw half-edge ids: contact k → 2k (from i), 2k+1 (from j); corner c (wall c → c+1) →
         // 2m + 2c, reverse 2m + 2c + 1. Raw twin = raw ^ 1.
-        let mut slots = vec![Slot::default(); h];
+        // The slots are written into spare capacity (not zero-filled first: h × 24 bytes a frame):
+        // vertex u's fill pointer runs from off[u] up, one slot per kept contact of u and per
+        // corner edge at a wall, which is how its degree off[u + 1] − off[u] was counted.
+        let mut slots: Vec<Slot> = Vec::with_capacity(h);
+        let spare = &mut slots.spare_capacity_mut()[..h];
         let mut fill: Vec<u32> = off[..nv].to_vec();
         let dirs: [[f64; 2]; 4] = Wall::ALL.map(|w| {
             let nrm = w.normal();
@@ -132,7 +136,7 @@ impl Network {
             let p = [x as f64, y as f64];
             let c = v.centre(a);
             let fa = &mut fill[a];
-            slots[*fa as usize] = Slot { key: pseudo_angle(p[0] - c[0], p[1] - c[1]), raw: 2 * k as u32, to: b as u32, x, y };
+            spare[*fa as usize].write(Slot { key: pseudo_angle(p[0] - c[0], p[1] - c[1]), raw: 2 * k as u32, to: b as u32, x, y });
             *fa += 1;
             let key = if b < n {
                 let c = v.centre(b);
@@ -142,7 +146,7 @@ impl Network {
                 p[0] * d[0] + p[1] * d[1]
             };
             let fb = &mut fill[b];
-            slots[*fb as usize] = Slot { key, raw: 2 * k as u32 + 1, to: a as u32, x, y };
+            spare[*fb as usize].write(Slot { key, raw: 2 * k as u32 + 1, to: a as u32, x, y });
             *fb += 1;
         }
         for w in 0..WALLS {
@@ -151,11 +155,16 @@ impl Network {
             // corner edge w → next: at w it is the −dir end (key −inf); at next it is next's
             // corner towards next + 3 = w, the +dir end (key +inf). The point is set from the
             // bounds when the columns are written (a corner is not an f32 value).
-            slots[fill[n + w] as usize] = Slot { key: f64::NEG_INFINITY, raw, to: (n + next) as u32, x: 0.0, y: 0.0 };
+            spare[fill[n + w] as usize].write(Slot { key: f64::NEG_INFINITY, raw, to: (n + next) as u32, x: 0.0, y: 0.0 });
             fill[n + w] += 1;
-            slots[fill[n + next] as usize] = Slot { key: f64::INFINITY, raw: raw + 1, to: (n + w) as u32, x: 0.0, y: 0.0 };
+            spare[fill[n + next] as usize].write(Slot { key: f64::INFINITY, raw: raw + 1, to: (n + w) as u32, x: 0.0, y: 0.0 });
             fill[n + next] += 1;
         }
+        // every vertex's range is full, so each of the h slots was written (once: the ranges
+        // are disjoint and a pointer only moves up)
+        assert!(fill.iter().zip(&off[1..]).all(|(f, end)| f == end), "a vertex's slots do not match its degree");
+        // SAFETY: slots 0..h are initialised (the assert above), and h is the capacity.
+        unsafe { slots.set_len(h) };
         // per raw id: its half-edge e and the one before e in its vertex's counter-clockwise
         // order (the last one for the first), side by side so that one load fetches both
         let mut pos = vec![[0u32; 2]; 2 * m + 2 * WALLS];
