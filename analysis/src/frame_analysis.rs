@@ -55,7 +55,7 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     }
     // cell stresses: the columns are sized first (interior cells, their vertices) and written
     // by index; every column is resliced to the nc cells, so that an index below nc needs no
-    // bounds check (25 columns a cell)
+    // bounds check (24 columns a cell)
     let mut interior = Vec::with_capacity(faces.len());
     let mut nvert = 0usize;
     for w in 0..faces.len() {
@@ -70,11 +70,11 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     let mut non_simple = 0u32;
     {
         let CellColumns {
-            k: k_col, area: area_col, polygon_area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b,
+            k: k_col, area: area_col, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b,
             dtheta, tau, tau_over_p, flags: flags_col, voff, vx, vy,
         } = &mut cells;
         let interior = &interior[..nc];
-        let (k_col, area_col, polygon_area, cx, cy) = (&mut k_col[..nc], &mut area_col[..nc], &mut polygon_area[..nc], &mut cx[..nc], &mut cy[..nc]);
+        let (k_col, area_col, cx, cy) = (&mut k_col[..nc], &mut area_col[..nc], &mut cx[..nc], &mut cy[..nc]);
         let (sxx, sxy, syy, flags_col, voff) = (&mut sxx[..nc], &mut sxy[..nc], &mut syy[..nc], &mut flags_col[..nc], &mut voff[..nc + 1]);
         voff[0] = 0;
         let mut vo = 0;
@@ -110,7 +110,6 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
             }
             k_col[c] = k as u32;
             area_col[c] = area;
-            polygon_area[c] = faces.signed_area[w];
             cx[c] = q.cx[w];
             cy[c] = q.cy[w];
             flags_col[c] = flags;

@@ -107,7 +107,6 @@ pub struct FrameRow {
 pub struct CellColumns {
     pub k: Vec<u32>,
     pub area: Vec<f64>,
-    pub polygon_area: Vec<f64>,
     pub cx: Vec<f64>,
     pub cy: Vec<f64>,
     pub sxx: Vec<f64>,
@@ -145,7 +144,7 @@ impl CellColumns {
     /// cell by cell, by index (no capacity check per value): a spare set from an earlier frame
     /// ([`CellColumns::recycle`]) resized, else a zero-filled one. The entries' values are
     /// whatever they were — every one is written by the analysis — so a spare set of about the
-    /// right size costs neither an allocation nor a pass that zeroes ~25 columns (≈ 2 % of
+    /// right size costs neither an allocation nor a pass that zeroes ~24 columns (≈ 2 % of
     /// `cells analyze` when each frame zero-filled fresh columns).
     pub fn for_frame(n: usize, vertices: usize) -> Self {
         let spare = SPARE_CELLS.lock().ok().and_then(|mut s| s.pop());
@@ -155,10 +154,10 @@ impl CellColumns {
         }
         // every field named: a column added to the struct must be sized here to compile
         let CellColumns {
-            k, area, polygon_area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b, dtheta, tau,
+            k, area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b, dtheta, tau,
             tau_over_p, flags, voff, vx, vy,
         } = &mut c;
-        for col in [area, polygon_area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b, dtheta, tau, tau_over_p] {
+        for col in [area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b, dtheta, tau, tau_over_p] {
             size(col, n);
         }
         size(k, n);
