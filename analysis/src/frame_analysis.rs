@@ -71,7 +71,7 @@ pub fn analyze_frame(frame: &Frame, opts: &Options, times: &mut StageTimes) -> R
     {
         let CellColumns {
             k: k_col, area: area_col, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b,
-            dtheta, tau, tau_over_p, flags: flags_col, voff, vx, vy,
+            dtheta, tau, tau_over_p, flags: flags_col, voff, vx, vy, ..
         } = &mut cells;
         let interior = &interior[..nc];
         let (k_col, area_col, cx, cy) = (&mut k_col[..nc], &mut area_col[..nc], &mut cx[..nc], &mut cy[..nc]);

@@ -130,14 +130,26 @@ pub struct CellColumns {
     pub voff: Vec<u32>,
     pub vx: Vec<f32>,
     pub vy: Vec<f32>,
+    /// The spare pool the columns go back to ([`CellColumns::recycle`]): that of the worker
+    /// that filled them.
+    home: usize,
 }
 
-/// Cell columns of analysed frames whose tables are written, for the next frames to fill
-/// (see [`CellColumns::for_frame`]).
-static SPARE_CELLS: std::sync::Mutex<Vec<CellColumns>> = std::sync::Mutex::new(Vec::new());
+/// Spare pools, one per pool worker (index modulo [`POOLS`]).
+const POOLS: usize = 16;
 
-/// At most this many spare column sets are kept (a few frames per worker are in flight).
-const SPARE_LIMIT: usize = 16;
+/// Cell columns of analysed frames whose tables are written, for the next frames to fill
+/// (see [`CellColumns::for_frame`]). Each worker takes from its own pool and the columns go
+/// back to the pool of the worker that filled them, whichever worker wrote the tables: their
+/// ~700 kB a frame stay in that core's caches. With one pool for all, every other frame wrote
+/// columns last written on the other core; while the host was busy that made the two cell
+/// loops 60 % and 25 % slower (stress and ellipse stages, 33 and 35 ns/contact against 21
+/// and 28: BENCHMARKS.md, session 16); with a pool per worker they stay at 21–22 and 28–30.
+static SPARE_CELLS: [std::sync::Mutex<Vec<CellColumns>>; POOLS] = [const { std::sync::Mutex::new(Vec::new()) }; POOLS];
+
+/// At most this many spare column sets are kept per pool (a few frames per worker are in
+/// flight).
+const SPARE_LIMIT: usize = 8;
 
 impl CellColumns {
     /// Columns of `n` cells with `vertices` polygon vertices in all, for the analysis to write
@@ -147,15 +159,17 @@ impl CellColumns {
     /// right size costs neither an allocation nor a pass that zeroes ~24 columns (≈ 2 % of
     /// `cells analyze` when each frame zero-filled fresh columns).
     pub fn for_frame(n: usize, vertices: usize) -> Self {
-        let spare = SPARE_CELLS.lock().ok().and_then(|mut s| s.pop());
+        let home = rayon::current_thread_index().unwrap_or(0) % POOLS;
+        let spare = SPARE_CELLS[home].lock().ok().and_then(|mut s| s.pop());
         let mut c = spare.unwrap_or_default();
+        c.home = home;
         fn size<T: Clone + Default>(col: &mut Vec<T>, n: usize) {
             col.resize(n, T::default());
         }
         // every field named: a column added to the struct must be sized here to compile
         let CellColumns {
             k, area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b, dtheta, tau,
-            tau_over_p, flags, voff, vx, vy,
+            tau_over_p, flags, voff, vx, vy, home: _,
         } = &mut c;
         for col in [area, cx, cy, sxx, sxy, syy, s1, s2, p, h, ratio, theta_s, alpha, theta_c, ell_a, ell_b, dtheta, tau, tau_over_p] {
             size(col, n);
@@ -171,7 +185,7 @@ impl CellColumns {
     /// Hand the columns of a frame whose rows are written back for a later frame
     /// ([`CellColumns::for_frame`]).
     pub fn recycle(self) {
-        if let Ok(mut s) = SPARE_CELLS.lock() {
+        if let Ok(mut s) = SPARE_CELLS[self.home].lock() {
             if s.len() < SPARE_LIMIT {
                 s.push(self);
             }
