@@ -110,7 +110,7 @@ impl<'a> FrameView<'a> {
             }
             let a = index(i).ok_or_else(|| Error::UnknownGrain { frame: f, contact: k, id: i })?;
             let b = if is_wall(j) {
-                (n + (j - WALL_BOTTOM) as usize) as u32
+                wall_vertex(n as u32, j)
             } else {
                 index(j).ok_or_else(|| Error::UnknownGrain { frame: f, contact: k, id: j })?
             };
@@ -201,8 +201,15 @@ fn dense_indices(i: &[u32], j: &[u32], n: usize) -> Option<(Vec<u32>, Vec<u32>)>
     if !ok {
         return None;
     }
-    let cj = j.iter().map(|&b| if is_wall(b) { n32.wrapping_add(b.wrapping_sub(WALL_BOTTOM)) } else { b }).collect();
+    let cj = j.iter().map(|&b| if is_wall(b) { wall_vertex(n32, b) } else { b }).collect();
     Some((i.to_vec(), cj))
+}
+
+/// The network vertex of wall id `j` (`is_wall(j)`) in a frame of `n` grains: n + w, w = j −
+/// [`WALL_BOTTOM`].
+#[inline]
+fn wall_vertex(n: u32, j: u32) -> u32 {
+    n.wrapping_add(j - WALL_BOTTOM)
 }
 
 /// Row of the first value of `col` that is NaN or infinite. The column is first tested whole
